@@ -1,0 +1,38 @@
+# Two commands for a fresh machine (see README.md):
+#   make run    install the package and run the embedded default job
+#   make test   install the package with its test tools and run the test suite
+PYTHON ?= python3
+VENV ?= .venv
+BIN := $(VENV)/bin
+
+.PHONY: run test lint export clean
+
+run: $(VENV)/.installed-run
+	$(BIN)/ladderjax summary --out runs/default
+
+test: $(VENV)/.installed-test
+	$(BIN)/pytest -q
+
+lint: $(VENV)/.installed-test
+	$(BIN)/ruff check .
+	$(BIN)/ruff format --check .
+	$(BIN)/pyright
+
+export: $(VENV)/.installed-run
+	$(BIN)/ladderjax export --out models/mjcf
+
+$(VENV)/.created:
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install -q --upgrade pip
+	touch $@
+
+$(VENV)/.installed-run: pyproject.toml $(VENV)/.created
+	$(BIN)/python -m pip install -q -e .
+	touch $@
+
+$(VENV)/.installed-test: pyproject.toml $(VENV)/.created
+	$(BIN)/python -m pip install -q -e '.[dev,notebook]'
+	touch $@ $(VENV)/.installed-run
+
+clean:
+	rm -rf $(VENV) runs

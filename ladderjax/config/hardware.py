@@ -1,0 +1,167 @@
+"""Hardware variant configs: a YAML list of :class:`HardwareVariant` edits of the stock robot.
+
+Format (``configs/hardware.yaml``)::
+
+    description: optional free text
+    defaults:              # optional; merged under every variant (a variant's own keys win)
+      friction: 0.4
+    variants:              # required, non-empty; names unique
+      - name: stock
+      - name: legpitch+10
+        leg_pitch_extra_deg: 10.0
+
+Each variant takes ``name`` (required) and any other :class:`HardwareVariant` field.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import os
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+from ladderjax.config.strict import (
+    at_index,
+    at_key,
+    check_keys,
+    convert,
+    from_mapping,
+    load_yaml,
+    short_repr,
+)
+from ladderjax.errors import ConfigError
+from ladderjax.variants.hardware import HardwareVariant
+
+_TOP_KEYS = ("description", "defaults", "variants")
+_VARIANT_KEYS = tuple(f.name for f in dataclasses.fields(HardwareVariant))
+_DEFAULT_KEYS = tuple(k for k in _VARIANT_KEYS if k != "name")
+
+
+@dataclass(frozen=True)
+class HardwareConfig:
+    """The hardware variants of one study.
+
+    Attributes:
+        variants: The variants, in file order; at least one, names unique.
+        description: Free text from the file.
+
+    Raises:
+        ConfigError: ``variants`` is empty, holds something other than a
+            :class:`HardwareVariant`, or repeats a name.
+    """
+
+    variants: tuple[HardwareVariant, ...]
+    description: str = ""
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.variants, tuple) or not self.variants:
+            raise ConfigError(
+                f"variants = {short_repr(self.variants)} is not allowed; "
+                "expected a non-empty tuple of HardwareVariant"
+            )
+        seen: set[str] = set()
+        for i, variant in enumerate(self.variants):
+            if not isinstance(variant, HardwareVariant):
+                raise ConfigError(
+                    f"variants[{i}] = {short_repr(variant)} is not allowed; "
+                    "expected a HardwareVariant"
+                )
+            if variant.name in seen:
+                raise ConfigError(f"variants[{i}].name = {variant.name!r} is given twice")
+            seen.add(variant.name)
+        if not isinstance(self.description, str):
+            raise ConfigError(
+                f"description = {short_repr(self.description)} is not allowed; expected a string"
+            )
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """The variants' names, in order."""
+        return tuple(v.name for v in self.variants)
+
+
+def load_hardware(path: str | os.PathLike[str]) -> HardwareConfig:
+    """Load a hardware variant config (format in the module docstring).
+
+    Args:
+        path: The YAML file.
+
+    Returns:
+        The config.
+
+    Raises:
+        ConfigError: The file cannot be read or parsed, has an unknown key, a value of the wrong
+            type or out of range, no variants, a variant without a name, or a repeated name.
+    """
+    where = os.fspath(path)
+    top = check_keys(load_yaml(path), _TOP_KEYS, where)
+    description = convert(str, top.get("description", ""), at_key(where, "description"))
+
+    defaults_where = at_key(where, "defaults")
+    defaults = check_keys(top.get("defaults", {}), _DEFAULT_KEYS, defaults_where)
+    from_mapping(HardwareVariant, defaults, defaults_where)  # types and ranges, located here
+
+    if "variants" not in top:
+        raise ConfigError(f"{where}: missing required key 'variants' (a list of variants)")
+    items = top["variants"]
+    variants_where = at_key(where, "variants")
+    if not isinstance(items, list) or not items:
+        raise ConfigError(
+            f"{variants_where} = {short_repr(items)} is not allowed; "
+            "expected a non-empty list of variants (mappings with a name)"
+        )
+
+    variants: list[HardwareVariant] = []
+    first_index: dict[str, int] = {}
+    for i, item in enumerate(items):
+        item_where = at_index(variants_where, i)
+        own = check_keys(item, _VARIANT_KEYS, item_where)
+        if "name" not in own:
+            raise ConfigError(f"{item_where}: missing required key 'name'")
+        variant = from_mapping(HardwareVariant, {**defaults, **own}, item_where)
+        if variant.name in first_index:
+            raise ConfigError(
+                f"{at_key(item_where, 'name')} = {variant.name!r} is not allowed; the name is "
+                f"already used by variants[{first_index[variant.name]}] (names must be unique)"
+            )
+        first_index[variant.name] = i
+        variants.append(variant)
+    return HardwareConfig(variants=tuple(variants), description=description)
+
+
+def variants_by_name(
+    cfg: HardwareConfig, names: Sequence[str] | str | None
+) -> tuple[HardwareVariant, ...]:
+    """Pick variants of ``cfg`` by name, in the order asked.
+
+    Args:
+        cfg: The hardware config.
+        names: Variant names (a single string is one name); ``None`` picks every variant.
+
+    Returns:
+        The variants named.
+
+    Raises:
+        ConfigError: ``names`` is empty, repeats a name, or names a variant ``cfg`` lacks (the
+            message lists the known names).
+    """
+    if names is None:
+        return cfg.variants
+    wanted = (names,) if isinstance(names, str) else tuple(names)
+    known: Mapping[str, HardwareVariant] = {v.name: v for v in cfg.variants}
+    listing = ", ".join(known)
+    if not wanted:
+        raise ConfigError(f"no hardware variant names given; known variants: {listing}")
+    picked: list[HardwareVariant] = []
+    for name in wanted:
+        if name not in known:
+            close = difflib.get_close_matches(str(name), list(known), n=1)
+            hint = f"; did you mean {close[0]!r}?" if close else ""
+            raise ConfigError(
+                f"hardware variant {short_repr(name)} is unknown{hint} (known variants: {listing})"
+            )
+        if wanted.count(name) > 1:
+            raise ConfigError(f"hardware variant {name!r} is asked for more than once")
+        picked.append(known[name])
+    return tuple(picked)
