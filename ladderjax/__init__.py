@@ -1,1 +1,40 @@
-"""ladderjax: can this humanoid climb this ladder, and which hardware change would let it?"""
+"""ladderjax: can this humanoid climb this ladder, and which hardware change would let it?
+
+Public API, one name per line (``tests/test_api.py`` imports every one).
+"""
+
+import contextlib as _contextlib
+import io as _io
+
+# mujoco.mjx prints "Failed to import warp" on stdout when its optional Warp backend is absent;
+# import it once here with that line swallowed, so commands print only what they report.
+with _contextlib.redirect_stdout(_io.StringIO()):
+    import mujoco.mjx as _mjx  # noqa: F401
+
+from .batch_models import GridModels as GridModels
+from .batch_models import compile_grid as compile_grid
+from .config.grid import LadderGrid as LadderGrid
+from .config.grid import load_grid as load_grid
+from .config.hardware import HardwareConfig as HardwareConfig
+from .config.hardware import load_hardware as load_hardware
+from .errors import ConfigError as ConfigError
+from .errors import LadderjaxError as LadderjaxError
+from .errors import ModelError as ModelError
+from .errors import SpecError as SpecError
+from .export import ExportSet as ExportSet
+from .export import export_models as export_models
+from .ladder.build import add_ladder as add_ladder
+from .ladder.build import ladder_spec as ladder_spec
+from .ladder.mesh import export_ladder_mesh as export_ladder_mesh
+from .ladder.mesh import ladder_mesh as ladder_mesh
+from .ladder.spec import LadderSpec as LadderSpec
+from .ladder.spec import RungSection as RungSection
+from .ladder.spec import StringerSection as StringerSection
+from .robot.hubo import RobotBuild as RobotBuild
+from .robot.hubo import build_hubo_spec as build_hubo_spec
+from .scene import robot_spec as robot_spec
+from .scene import scene_spec as scene_spec
+from .variants.apply import apply_variant as apply_variant
+from .variants.hardware import HardwareVariant as HardwareVariant
+from .variants.stack import StackedModel as StackedModel
+from .variants.stack import stack_models as stack_models
