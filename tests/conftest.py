@@ -9,3 +9,6 @@ import jax
 
 jax.config.update("jax_compilation_cache_dir", str(Path.home() / ".cache" / "ladderjax" / "jax"))
 jax.config.update("jax_persistent_cache_min_compile_time_secs", 1.0)
+# The feasibility check (equilibrium LP, kinematics oracles) runs in float64; enable it for the
+# whole session so every test sees the same precision whatever the order.
+jax.config.update("jax_enable_x64", True)

@@ -57,8 +57,8 @@ class PalmFrame(NamedTuple):
 
     centre_m: np.ndarray  # (3,) plate centre
     finger_dir: np.ndarray  # (3,) unit, along the fingers (plate local x)
-    normal: np.ndarray  # (3,) unit, out of the palm's grasping face (plate local y)
-    width_dir: np.ndarray  # (3,) unit, across the fingers (plate local z)
+    normal: np.ndarray  # (3,) unit, out of the palm's grasping face (plate local +-y)
+    width_dir: np.ndarray  # (3,) unit, across the fingers (plate local +-z)
     quat_wxyz: np.ndarray  # (4,) plate orientation
     half_m: np.ndarray  # (3,) plate half sizes in its local axes
 
@@ -68,11 +68,14 @@ def palm_frame(side: Side) -> PalmFrame:
     plate = facts()["hands"]["palm_plate"]["right" if side == "R" else "left"]
     quat = np.array(plate["quat_wxyz"], dtype=float)
     rot = _quat_to_mat(quat)
+    # The left plate's orientation is the mirror of the right's made proper (a rotation), which
+    # flips its local y and z: its grasping face is local -y there (the fingers close toward it).
+    flip = 1.0 if side == "R" else -1.0
     return PalmFrame(
         centre_m=np.array(plate["pos"], dtype=float),
         finger_dir=rot[:, 0],
-        normal=rot[:, 1],
-        width_dir=rot[:, 2],
+        normal=flip * rot[:, 1],
+        width_dir=flip * rot[:, 2],
         quat_wxyz=quat,
         half_m=np.array(plate["half"], dtype=float),
     )

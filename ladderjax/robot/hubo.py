@@ -47,6 +47,7 @@ from ladderjax.robot.names import (
     SIDES,
     THUMB,
     WRIST_BODY,
+    finger_joint,
 )
 
 ROBOT_CONTYPE = 2
@@ -244,8 +245,13 @@ def build_hubo_spec(build: RobotBuild | None = None) -> mujoco.MjSpec:
     finger_range = [float(v) for v in f["finger_segments"]["joint_range"]]
     for side in SIDES:
         for act_name in FINGER_ACTUATORS[side]:
-            # The motor drives knuckle 1; knuckles 2 and 3 follow it through the coupling.
-            spec.joint(act_name).armature = build.finger_rotor_inertia_kgm2 * finger_ratio**2
+            # The motor drives knuckle 1 and, through the coupling, knuckles 2 and 3; each gets the
+            # reflected rotor inertia, without which the light distal phalanges let the soft
+            # 1:1 equality give way when the fingers squeeze a rung.
+            for knuckle in (1, 2, 3):
+                spec.joint(finger_joint(side, act_name[1:], knuckle)).armature = (
+                    build.finger_rotor_inertia_kgm2 * finger_ratio**2
+                )
             torque = _FINGER_NOMINAL_TORQUE_NM * (2.0 if act_name.endswith(THUMB) else 1.0)
             act = spec.add_actuator(
                 name=act_name, target=act_name, trntype=mujoco.mjtTrn.mjTRN_JOINT

@@ -150,11 +150,11 @@
                     <geom name="RF1_proximal_box" size="0.016 0.008 0.008" type="box" contype="2" friction="0.4" rgba="0.3 0.3 0.3 1"/>
                     <body name="RF1_medial" pos="0.027 0 0">
                       <inertial pos="0 0 0" mass="0.00650341" diaginertia="2.77479e-07 4.01044e-07 4.01044e-07"/>
-                      <joint name="RF1_2" range="-0.017453 1.58825" pos="-0.011 0 0" axis="0 0 -1"/>
+                      <joint name="RF1_2" range="-0.017453 1.58825" armature="0.0065536" pos="-0.011 0 0" axis="0 0 -1"/>
                       <geom name="RF1_medial_box" size="0.011 0.008 0.008" type="box" contype="2" friction="0.4" rgba="0.3 0.3 0.3 1"/>
                       <body name="RF1_distal" pos="0.025 0 0">
                         <inertial pos="-0.004 0 0" mass="0.010839" diaginertia="4.62465e-07 5.92533e-07 5.92533e-07"/>
-                        <joint name="RF1_3" range="-0.017453 1.58825" pos="-0.014 0 0" axis="0 0 -1"/>
+                        <joint name="RF1_3" range="-0.017453 1.58825" armature="0.0065536" pos="-0.014 0 0" axis="0 0 -1"/>
                         <geom name="RF1_distal_box" size="0.01 0.008 0.008" pos="-0.004 0 0" type="box" contype="2" friction="0.4" rgba="0.3 0.3 0.3 1"/>
                         <geom name="RF1_distal_tip" size="0.011" pos="0.006 0 0" contype="2" friction="0.4" rgba="0.3 0.3 0.3 1"/>
                       </body>
@@ -166,11 +166,11 @@
                     <geom name="RF2_proximal_box" size="0.016 0.008 0.008" type="box" contype="2" friction="0.4" rgba="0.3 0.3 0.3 1"/>
                     <body name="RF2_medial" pos="0.027 0 0">
                       <inertial pos="0 0 0" mass="0.00650341" diaginertia="2.77479e-07 4.01044e-07 4.01044e-07"/>
-                      <joint name="RF2_2" range="-0.017453 1.58825" pos="-0.011 0 0" axis="0 0 -1"/>
+                      <joint name="RF2_2" range="-0.017453 1.58825" armature="0.0065536" pos="-0.011 0 0" axis="0 0 -1"/>
                       <geom name="RF2_medial_box" size="0.011 0.008 0.008" type="box" contype="2" friction="0.4" rgba="0.3 0.3 0.3 1"/>
                       <body name="RF2_distal" pos="0.025 0 0">
                         <inertial pos="-0.004 0 0" mass="0.010839" diaginertia="4.62465e-07 5.92533e-07 5.92533e-07"/>
-                        <joint name="RF2_3" range="-0.017453 1.58825" pos="-0.014 0 0" axis="0 0 -1"/>
+                        <joint name="RF2_3" range="-0.017453 1.58825" armature="0.0065536" pos="-0.014 0 0" axis="0 0 -1"/>
                         <geom name="RF2_distal_box" size="0.01 0.008 0.008" pos="-0.004 0 0" type="box" contype="2" friction="0.4" rgba="0.3 0.3 0.3 1"/>
                         <geom name="RF2_distal_tip" size="0.011" pos="0.006 0 0" contype="2" friction="0.4" rgba="0.3 0.3 0.3 1"/>
                       </body>
@@ -182,11 +182,11 @@
                     <geom name="RF3_proximal_box" size="0.016 0.008 0.008" type="box" contype="2" friction="0.4" rgba="0.3 0.3 0.3 1"/>
                     <body name="RF3_medial" pos="0.027 0 0">
                       <inertial pos="0 0 0" mass="0.00650341" diaginertia="2.77479e-07 4.01044e-07 4.01044e-07"/>
-                      <joint name="RF3_2" range="-0.017453 1.58825" pos="-0.011 0 0" axis="0 0 -1"/>
+                      <joint name="RF3_2" range="-0.017453 1.58825" armature="0.0065536" pos="-0.011 0 0" axis="0 0 -1"/>
                       <geom name="RF3_medial_box" size="0.011 0.008 0.008" type="box" contype="2" friction="0.4" rgba="0.3 0.3 0.3 1"/>
                       <body name="RF3_distal" pos="0.025 0 0">
                         <inertial pos="-0.004 0 0" mass="0.010839" diaginertia="4.62465e-07 5.92533e-07 5.92533e-07"/>
-                        <joint name="RF3_3" range="-0.017453 1.58825" pos="-0.014 0 0" axis="0 0 -1"/>
+                        <joint name="RF3_3" range="-0.017453 1.58825" armature="0.0065536" pos="-0.014 0 0" axis="0 0 -1"/>
                         <geom name="RF3_distal_box" size="0.01 0.008 0.008" pos="-0.004 0 0" type="box" contype="2" friction="0.4" rgba="0.3 0.3 0.3 1"/>
                         <geom name="RF3_distal_tip" size="0.011" pos="0.006 0 0" contype="2" friction="0.4" rgba="0.3 0.3 0.3 1"/>
                       </body>
@@ -198,11 +198,11 @@
                     <geom name="RF4_proximal_box" size="0.016 0.008 0.008" type="box" contype="2" friction="0.4" rgba="0.3 0.3 0.3 1"/>
                     <body name="RF4_medial" pos="0.027 0 0">
                       <inertial pos="0 0 0" mass="0.00650341" diaginertia="2.77479e-07 4.01044e-07 4.01044e-07"/>
-                      <joint name="RF4_2" range="-0.017453 1.58825" pos="-0.011 0 0" axis="0 0 -1"/>
+                      <joint name="RF4_2" range="-0.017453 1.58825" armature="0.0065536" pos="-0.011 0 0" axis="0 0 -1"/>
                       <geom name="RF4_medial_box" size="0.011 0.008 0.008" type="box" contype="2" friction="0.4" rgba="0.3 0.3 0.3 1"/>
                       <body name="RF4_distal" pos="0.025 0 0">
                         <inertial pos="-0.004 0 0" mass="0.010839" diaginertia="4.62465e-07 5.92533e-07 5.92533e-07"/>
-                        <joint name="RF4_3" range="-0.017453 1.58825" pos="-0.014 0 0" axis="0 0 -1"/>
+                        <joint name="RF4_3" range="-0.017453 1.58825" armature="0.0065536" pos="-0.014 0 0" axis="0 0 -1"/>
                         <geom name="RF4_distal_box" size="0.01 0.008 0.008" pos="-0.004 0 0" type="box" contype="2" friction="0.4" rgba="0.3 0.3 0.3 1"/>
                         <geom name="RF4_distal_tip" size="0.011" pos="0.006 0 0" contype="2" friction="0.4" rgba="0.3 0.3 0.3 1"/>
                       </body>
@@ -214,11 +214,11 @@
                     <geom name="RF5_proximal_box" size="0.016 0.008 0.008" type="box" contype="2" friction="0.4" rgba="0.3 0.3 0.3 1"/>
                     <body name="RF5_medial" pos="0.027 0 0">
                       <inertial pos="0 0 0" mass="0.00650341" diaginertia="2.77479e-07 4.01044e-07 4.01044e-07"/>
-                      <joint name="RF5_2" range="-0.017453 1.58825" pos="-0.011 0 0" axis="0 0 -1"/>
+                      <joint name="RF5_2" range="-0.017453 1.58825" armature="0.0065536" pos="-0.011 0 0" axis="0 0 -1"/>
                       <geom name="RF5_medial_box" size="0.011 0.008 0.008" type="box" contype="2" friction="0.4" rgba="0.3 0.3 0.3 1"/>
                       <body name="RF5_distal" pos="0.025 0 0">
                         <inertial pos="-0.004 0 0" mass="0.010839" diaginertia="4.62465e-07 5.92533e-07 5.92533e-07"/>
-                        <joint name="RF5_3" range="-0.017453 1.58825" pos="-0.014 0 0" axis="0 0 -1"/>
+                        <joint name="RF5_3" range="-0.017453 1.58825" armature="0.0065536" pos="-0.014 0 0" axis="0 0 -1"/>
                         <geom name="RF5_distal_box" size="0.01 0.008 0.008" pos="-0.004 0 0" type="box" contype="2" friction="0.4" rgba="0.3 0.3 0.3 1"/>
                         <geom name="RF5_distal_tip" size="0.011" pos="0.006 0 0" contype="2" friction="0.4" rgba="0.3 0.3 0.3 1"/>
                       </body>
@@ -255,13 +255,13 @@
                 <body name="Body_LWP" pos="0 -0.01 -0.05255">
                   <inertial pos="-0.000258 0.011442 -0.046147" quat="0.411221 0.567454 0.393943 0.594729" mass="0.113152" diaginertia="0.000160485 0.000129165 0.000105548"/>
                   <joint name="LWP" range="-1.64061 1.5708" armature="0.05" damping="0.1" axis="0 1 0"/>
-                  <geom name="Body_LWP_hull" size="0.0447244 0.0107362 0.0469999" pos="0 -0.0120333 -0.0847833" quat="0.653281 0.270598 0.653281 0.270598" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
+                  <geom name="Body_LWP_hull" size="0.0447244 0.0319883 0.0469999" pos="0 0.0210058 -0.0517442" quat="0.653281 0.270598 0.653281 0.270598" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
                   <body name="leftPalm" pos="0 -0.001068 -0.077737">
                     <inertial pos="0 0 0" quat="0.653281 0.270598 0.653281 0.270598" mass="0.0650341" diaginertia="3.07261e-05 3.90935e-05 8.54079e-06"/>
                     <geom name="leftPalm_plate" size="0.019748 0.002 0.037595" quat="0.653281 0.270598 0.653281 0.270598" type="box" contype="2" friction="0.4" rgba="0.25 0.25 0.25 1"/>
-                    <site name="lhand_push" size="0.006" pos="0 0.00141421 0.00141421" quat="0.270598 0.653281 0.653282 -0.270598" rgba="1 0.2 0.2 1"/>
-                    <site name="lhand_grasp" size="0.006" pos="0 0.0155563 0.0155563" quat="0.270598 0.653281 0.653282 -0.270598" rgba="0.2 0.2 1 1"/>
-                    <site name="lhand_pull" size="0.006" pos="0 0.0296984 0.00141422" quat="0.270598 0.653281 0.653282 -0.270598" rgba="1 0.2 0.2 1"/>
+                    <site name="lhand_push" size="0.006" pos="0 -0.00141421 -0.00141421" quat="0.653282 -0.270598 0.270598 0.653281" rgba="1 0.2 0.2 1"/>
+                    <site name="lhand_grasp" size="0.006" pos="0 -0.0155563 -0.0155563" quat="0.653282 -0.270598 0.270598 0.653281" rgba="0.2 0.2 1 1"/>
+                    <site name="lhand_pull" size="0.006" pos="0 -0.0014142 -0.0296984" quat="0.653282 -0.270598 0.270598 0.653281" rgba="1 0.2 0.2 1"/>
                   </body>
                   <body name="LF1_proximal" pos="0.028499 0.031985 -0.095233" quat="0.653281 0.270598 0.653281 0.270598">
                     <inertial pos="0 0 0" mass="0.0130068" diaginertia="5.54958e-07 1.38739e-06 1.38739e-06"/>
@@ -269,11 +269,11 @@
                     <geom name="LF1_proximal_box" size="0.016 0.008 0.008" type="box" contype="2" friction="0.4" rgba="0.3 0.3 0.3 1"/>
                     <body name="LF1_medial" pos="0.027 0 0">
                       <inertial pos="0 0 0" mass="0.00650341" diaginertia="2.77479e-07 4.01044e-07 4.01044e-07"/>
-                      <joint name="LF1_2" range="-0.017453 1.58825" pos="-0.011 0 0" axis="0 0 -1"/>
+                      <joint name="LF1_2" range="-0.017453 1.58825" armature="0.0065536" pos="-0.011 0 0" axis="0 0 -1"/>
                       <geom name="LF1_medial_box" size="0.011 0.008 0.008" type="box" contype="2" friction="0.4" rgba="0.3 0.3 0.3 1"/>
                       <body name="LF1_distal" pos="0.025 0 0">
                         <inertial pos="-0.004 0 0" mass="0.010839" diaginertia="4.62465e-07 5.92533e-07 5.92533e-07"/>
-                        <joint name="LF1_3" range="-0.017453 1.58825" pos="-0.014 0 0" axis="0 0 -1"/>
+                        <joint name="LF1_3" range="-0.017453 1.58825" armature="0.0065536" pos="-0.014 0 0" axis="0 0 -1"/>
                         <geom name="LF1_distal_box" size="0.01 0.008 0.008" pos="-0.004 0 0" type="box" contype="2" friction="0.4" rgba="0.3 0.3 0.3 1"/>
                         <geom name="LF1_distal_tip" size="0.011" pos="0.006 0 0" contype="2" friction="0.4" rgba="0.3 0.3 0.3 1"/>
                       </body>
@@ -285,11 +285,11 @@
                     <geom name="LF2_proximal_box" size="0.016 0.008 0.008" type="box" contype="2" friction="0.4" rgba="0.3 0.3 0.3 1"/>
                     <body name="LF2_medial" pos="0.027 0 0">
                       <inertial pos="0 0 0" mass="0.00650341" diaginertia="2.77479e-07 4.01044e-07 4.01044e-07"/>
-                      <joint name="LF2_2" range="-0.017453 1.58825" pos="-0.011 0 0" axis="0 0 -1"/>
+                      <joint name="LF2_2" range="-0.017453 1.58825" armature="0.0065536" pos="-0.011 0 0" axis="0 0 -1"/>
                       <geom name="LF2_medial_box" size="0.011 0.008 0.008" type="box" contype="2" friction="0.4" rgba="0.3 0.3 0.3 1"/>
                       <body name="LF2_distal" pos="0.025 0 0">
                         <inertial pos="-0.004 0 0" mass="0.010839" diaginertia="4.62465e-07 5.92533e-07 5.92533e-07"/>
-                        <joint name="LF2_3" range="-0.017453 1.58825" pos="-0.014 0 0" axis="0 0 -1"/>
+                        <joint name="LF2_3" range="-0.017453 1.58825" armature="0.0065536" pos="-0.014 0 0" axis="0 0 -1"/>
                         <geom name="LF2_distal_box" size="0.01 0.008 0.008" pos="-0.004 0 0" type="box" contype="2" friction="0.4" rgba="0.3 0.3 0.3 1"/>
                         <geom name="LF2_distal_tip" size="0.011" pos="0.006 0 0" contype="2" friction="0.4" rgba="0.3 0.3 0.3 1"/>
                       </body>
@@ -301,11 +301,11 @@
                     <geom name="LF3_proximal_box" size="0.016 0.008 0.008" type="box" contype="2" friction="0.4" rgba="0.3 0.3 0.3 1"/>
                     <body name="LF3_medial" pos="0.027 0 0">
                       <inertial pos="0 0 0" mass="0.00650341" diaginertia="2.77479e-07 4.01044e-07 4.01044e-07"/>
-                      <joint name="LF3_2" range="-0.017453 1.58825" pos="-0.011 0 0" axis="0 0 -1"/>
+                      <joint name="LF3_2" range="-0.017453 1.58825" armature="0.0065536" pos="-0.011 0 0" axis="0 0 -1"/>
                       <geom name="LF3_medial_box" size="0.011 0.008 0.008" type="box" contype="2" friction="0.4" rgba="0.3 0.3 0.3 1"/>
                       <body name="LF3_distal" pos="0.025 0 0">
                         <inertial pos="-0.004 0 0" mass="0.010839" diaginertia="4.62465e-07 5.92533e-07 5.92533e-07"/>
-                        <joint name="LF3_3" range="-0.017453 1.58825" pos="-0.014 0 0" axis="0 0 -1"/>
+                        <joint name="LF3_3" range="-0.017453 1.58825" armature="0.0065536" pos="-0.014 0 0" axis="0 0 -1"/>
                         <geom name="LF3_distal_box" size="0.01 0.008 0.008" pos="-0.004 0 0" type="box" contype="2" friction="0.4" rgba="0.3 0.3 0.3 1"/>
                         <geom name="LF3_distal_tip" size="0.011" pos="0.006 0 0" contype="2" friction="0.4" rgba="0.3 0.3 0.3 1"/>
                       </body>
@@ -317,11 +317,11 @@
                     <geom name="LF4_proximal_box" size="0.016 0.008 0.008" type="box" contype="2" friction="0.4" rgba="0.3 0.3 0.3 1"/>
                     <body name="LF4_medial" pos="0.027 0 0">
                       <inertial pos="0 0 0" mass="0.00650341" diaginertia="2.77479e-07 4.01044e-07 4.01044e-07"/>
-                      <joint name="LF4_2" range="-0.017453 1.58825" pos="-0.011 0 0" axis="0 0 -1"/>
+                      <joint name="LF4_2" range="-0.017453 1.58825" armature="0.0065536" pos="-0.011 0 0" axis="0 0 -1"/>
                       <geom name="LF4_medial_box" size="0.011 0.008 0.008" type="box" contype="2" friction="0.4" rgba="0.3 0.3 0.3 1"/>
                       <body name="LF4_distal" pos="0.025 0 0">
                         <inertial pos="-0.004 0 0" mass="0.010839" diaginertia="4.62465e-07 5.92533e-07 5.92533e-07"/>
-                        <joint name="LF4_3" range="-0.017453 1.58825" pos="-0.014 0 0" axis="0 0 -1"/>
+                        <joint name="LF4_3" range="-0.017453 1.58825" armature="0.0065536" pos="-0.014 0 0" axis="0 0 -1"/>
                         <geom name="LF4_distal_box" size="0.01 0.008 0.008" pos="-0.004 0 0" type="box" contype="2" friction="0.4" rgba="0.3 0.3 0.3 1"/>
                         <geom name="LF4_distal_tip" size="0.011" pos="0.006 0 0" contype="2" friction="0.4" rgba="0.3 0.3 0.3 1"/>
                       </body>
@@ -333,11 +333,11 @@
                     <geom name="LF5_proximal_box" size="0.016 0.008 0.008" type="box" contype="2" friction="0.4" rgba="0.3 0.3 0.3 1"/>
                     <body name="LF5_medial" pos="0.027 0 0">
                       <inertial pos="0 0 0" mass="0.00650341" diaginertia="2.77479e-07 4.01044e-07 4.01044e-07"/>
-                      <joint name="LF5_2" range="-0.017453 1.58825" pos="-0.011 0 0" axis="0 0 -1"/>
+                      <joint name="LF5_2" range="-0.017453 1.58825" armature="0.0065536" pos="-0.011 0 0" axis="0 0 -1"/>
                       <geom name="LF5_medial_box" size="0.011 0.008 0.008" type="box" contype="2" friction="0.4" rgba="0.3 0.3 0.3 1"/>
                       <body name="LF5_distal" pos="0.025 0 0">
                         <inertial pos="-0.004 0 0" mass="0.010839" diaginertia="4.62465e-07 5.92533e-07 5.92533e-07"/>
-                        <joint name="LF5_3" range="-0.017453 1.58825" pos="-0.014 0 0" axis="0 0 -1"/>
+                        <joint name="LF5_3" range="-0.017453 1.58825" armature="0.0065536" pos="-0.014 0 0" axis="0 0 -1"/>
                         <geom name="LF5_distal_box" size="0.01 0.008 0.008" pos="-0.004 0 0" type="box" contype="2" friction="0.4" rgba="0.3 0.3 0.3 1"/>
                         <geom name="LF5_distal_tip" size="0.011" pos="0.006 0 0" contype="2" friction="0.4" rgba="0.3 0.3 0.3 1"/>
                       </body>
@@ -429,43 +429,43 @@
   </equality>
 
   <actuator>
-    <general name="TSY" joint="TSY" ctrlrange="-3.14158 3.14158" ctrllimited="true" forcelimited="true" forcerange="-71 71" input="pos" biastype="affine" gainprm="1420" biasprm="0 -1420 -49.337"/>
+    <general name="TSY" joint="TSY" ctrlrange="-3.14158 3.14158" ctrllimited="true" forcelimited="true" forcerange="-71 71" input="pos" biastype="affine" gainprm="1420" biasprm="0 -1420 -49.3376"/>
     <general name="RHY" joint="RHY" ctrlrange="-1.5708 1.5708" ctrllimited="true" forcelimited="true" forcerange="-71 71" input="pos" biastype="affine" gainprm="1420" biasprm="0 -1420 -44.0938"/>
-    <general name="LHY" joint="LHY" ctrlrange="-1.5708 1.5708" ctrllimited="true" forcelimited="true" forcerange="-71 71" input="pos" biastype="affine" gainprm="1420" biasprm="0 -1420 -44.0933"/>
-    <general name="RHR" joint="RHR" ctrlrange="-0.488692 0.488692" ctrllimited="true" forcelimited="true" forcerange="-95 95" input="pos" biastype="affine" gainprm="1900" biasprm="0 -1900 -123.371"/>
-    <general name="LHR" joint="LHR" ctrlrange="-0.488692 0.488692" ctrllimited="true" forcelimited="true" forcerange="-95 95" input="pos" biastype="affine" gainprm="1900" biasprm="0 -1900 -123.371"/>
-    <general name="RHP" joint="RHP" ctrlrange="-1.48353 1.6057" ctrllimited="true" forcelimited="true" forcerange="-95 95" input="pos" biastype="affine" gainprm="1900" biasprm="0 -1900 -57.6882"/>
-    <general name="LHP" joint="LHP" ctrlrange="-1.48353 1.6057" ctrllimited="true" forcelimited="true" forcerange="-95 95" input="pos" biastype="affine" gainprm="1900" biasprm="0 -1900 -57.6902"/>
+    <general name="LHY" joint="LHY" ctrlrange="-1.5708 1.5708" ctrllimited="true" forcelimited="true" forcerange="-71 71" input="pos" biastype="affine" gainprm="1420" biasprm="0 -1420 -44.0934"/>
+    <general name="RHR" joint="RHR" ctrlrange="-0.488692 0.488692" ctrllimited="true" forcelimited="true" forcerange="-95 95" input="pos" biastype="affine" gainprm="1900" biasprm="0 -1900 -123.41"/>
+    <general name="LHR" joint="LHR" ctrlrange="-0.488692 0.488692" ctrllimited="true" forcelimited="true" forcerange="-95 95" input="pos" biastype="affine" gainprm="1900" biasprm="0 -1900 -123.41"/>
+    <general name="RHP" joint="RHP" ctrlrange="-1.48353 1.6057" ctrllimited="true" forcelimited="true" forcerange="-95 95" input="pos" biastype="affine" gainprm="1900" biasprm="0 -1900 -57.6884"/>
+    <general name="LHP" joint="LHP" ctrlrange="-1.48353 1.6057" ctrllimited="true" forcelimited="true" forcerange="-95 95" input="pos" biastype="affine" gainprm="1900" biasprm="0 -1900 -57.6904"/>
     <general name="RKP" joint="RKP" ctrlrange="-0.069813 2.60054" ctrllimited="true" forcelimited="true" forcerange="-95 95" input="pos" biastype="affine" gainprm="1900" biasprm="0 -1900 -39.4762"/>
     <general name="LKP" joint="LKP" ctrlrange="-0.069813 2.60054" ctrllimited="true" forcelimited="true" forcerange="-95 95" input="pos" biastype="affine" gainprm="1900" biasprm="0 -1900 -39.476"/>
     <general name="RAP" joint="RAP" ctrlrange="-1.29154 1.69297" ctrllimited="true" forcelimited="true" forcerange="-71 71" input="pos" biastype="affine" gainprm="1420" biasprm="0 -1420 -43.1858"/>
-    <general name="LAP" joint="LAP" ctrlrange="-1.29154 1.69297" ctrllimited="true" forcelimited="true" forcerange="-71 71" input="pos" biastype="affine" gainprm="1420" biasprm="0 -1420 -43.1857"/>
-    <general name="RAR" joint="RAR" ctrlrange="-0.191986 0.191986" ctrllimited="true" forcelimited="true" forcerange="-71 71" input="pos" biastype="affine" gainprm="1420" biasprm="0 -1420 -53.7602"/>
-    <general name="LAR" joint="LAR" ctrlrange="-0.191986 0.191986" ctrllimited="true" forcelimited="true" forcerange="-71 71" input="pos" biastype="affine" gainprm="1420" biasprm="0 -1420 -53.7602"/>
-    <general name="RSP" joint="RSP" ctrlrange="-2.96704 2.96704" ctrllimited="true" forcelimited="true" forcerange="-35 35" input="pos" biastype="affine" gainprm="700" biasprm="0 -700 -23.4799"/>
-    <general name="LSP" joint="LSP" ctrlrange="-2.96704 2.96704" ctrllimited="true" forcelimited="true" forcerange="-35 35" input="pos" biastype="affine" gainprm="700" biasprm="0 -700 -23.4682"/>
-    <general name="RSR" joint="RSR" ctrlrange="-2.61799 0.593412" ctrllimited="true" forcelimited="true" forcerange="-35 35" input="pos" biastype="affine" gainprm="700" biasprm="0 -700 -23.6267"/>
-    <general name="LSR" joint="LSR" ctrlrange="-0.593412 2.61799" ctrllimited="true" forcelimited="true" forcerange="-35 35" input="pos" biastype="affine" gainprm="700" biasprm="0 -700 -23.626"/>
-    <general name="RSY" joint="RSY" ctrlrange="-2.96704 2.96704" ctrllimited="true" forcelimited="true" forcerange="-25 25" input="pos" biastype="affine" gainprm="500" biasprm="0 -500 -10.1611"/>
-    <general name="LSY" joint="LSY" ctrlrange="-2.96704 2.96704" ctrllimited="true" forcelimited="true" forcerange="-25 25" input="pos" biastype="affine" gainprm="500" biasprm="0 -500 -10.1611"/>
-    <general name="REP" joint="REP" ctrlrange="-2.32129 0.244346" ctrllimited="true" forcelimited="true" forcerange="-25 25" input="pos" biastype="affine" gainprm="500" biasprm="0 -500 -11.5367"/>
-    <general name="LEP" joint="LEP" ctrlrange="-2.32129 0.244346" ctrllimited="true" forcelimited="true" forcerange="-25 25" input="pos" biastype="affine" gainprm="500" biasprm="0 -500 -11.5366"/>
-    <general name="RWY" joint="RWY" ctrlrange="-2.96704 2.96704" ctrllimited="true" forcelimited="true" forcerange="-9 9" input="pos" biastype="affine" gainprm="180" biasprm="0 -180 -6.04828"/>
-    <general name="LWY" joint="LWY" ctrlrange="-2.96704 2.96704" ctrllimited="true" forcelimited="true" forcerange="-9 9" input="pos" biastype="affine" gainprm="180" biasprm="0 -180 -6.04828"/>
-    <general name="RWP" joint="RWP" ctrlrange="-1.5708 1.5708" ctrllimited="true" forcelimited="true" forcerange="-9 9" input="pos" biastype="affine" gainprm="180" biasprm="0 -180 -6.10613"/>
-    <general name="LWP" joint="LWP" ctrlrange="-1.64061 1.5708" ctrllimited="true" forcelimited="true" forcerange="-9 9" input="pos" biastype="affine" gainprm="180" biasprm="0 -180 -6.10614"/>
+    <general name="LAP" joint="LAP" ctrlrange="-1.29154 1.69297" ctrllimited="true" forcelimited="true" forcerange="-71 71" input="pos" biastype="affine" gainprm="1420" biasprm="0 -1420 -43.1858"/>
+    <general name="RAR" joint="RAR" ctrlrange="-0.191986 0.191986" ctrllimited="true" forcelimited="true" forcerange="-71 71" input="pos" biastype="affine" gainprm="1420" biasprm="0 -1420 -53.7603"/>
+    <general name="LAR" joint="LAR" ctrlrange="-0.191986 0.191986" ctrllimited="true" forcelimited="true" forcerange="-71 71" input="pos" biastype="affine" gainprm="1420" biasprm="0 -1420 -53.7603"/>
+    <general name="RSP" joint="RSP" ctrlrange="-2.96704 2.96704" ctrllimited="true" forcelimited="true" forcerange="-35 35" input="pos" biastype="affine" gainprm="700" biasprm="0 -700 -23.4805"/>
+    <general name="LSP" joint="LSP" ctrlrange="-2.96704 2.96704" ctrllimited="true" forcelimited="true" forcerange="-35 35" input="pos" biastype="affine" gainprm="700" biasprm="0 -700 -23.4688"/>
+    <general name="RSR" joint="RSR" ctrlrange="-2.61799 0.593412" ctrllimited="true" forcelimited="true" forcerange="-35 35" input="pos" biastype="affine" gainprm="700" biasprm="0 -700 -24.1121"/>
+    <general name="LSR" joint="LSR" ctrlrange="-0.593412 2.61799" ctrllimited="true" forcelimited="true" forcerange="-35 35" input="pos" biastype="affine" gainprm="700" biasprm="0 -700 -24.1114"/>
+    <general name="RSY" joint="RSY" ctrlrange="-2.96704 2.96704" ctrllimited="true" forcelimited="true" forcerange="-25 25" input="pos" biastype="affine" gainprm="500" biasprm="0 -500 -10.1627"/>
+    <general name="LSY" joint="LSY" ctrlrange="-2.96704 2.96704" ctrllimited="true" forcelimited="true" forcerange="-25 25" input="pos" biastype="affine" gainprm="500" biasprm="0 -500 -10.1627"/>
+    <general name="REP" joint="REP" ctrlrange="-2.32129 0.244346" ctrllimited="true" forcelimited="true" forcerange="-25 25" input="pos" biastype="affine" gainprm="500" biasprm="0 -500 -11.5384"/>
+    <general name="LEP" joint="LEP" ctrlrange="-2.32129 0.244346" ctrllimited="true" forcelimited="true" forcerange="-25 25" input="pos" biastype="affine" gainprm="500" biasprm="0 -500 -11.5384"/>
+    <general name="RWY" joint="RWY" ctrlrange="-2.96704 2.96704" ctrllimited="true" forcelimited="true" forcerange="-9 9" input="pos" biastype="affine" gainprm="180" biasprm="0 -180 -6.04926"/>
+    <general name="LWY" joint="LWY" ctrlrange="-2.96704 2.96704" ctrllimited="true" forcelimited="true" forcerange="-9 9" input="pos" biastype="affine" gainprm="180" biasprm="0 -180 -6.04926"/>
+    <general name="RWP" joint="RWP" ctrlrange="-1.5708 1.5708" ctrllimited="true" forcelimited="true" forcerange="-9 9" input="pos" biastype="affine" gainprm="180" biasprm="0 -180 -6.10699"/>
+    <general name="LWP" joint="LWP" ctrlrange="-1.64061 1.5708" ctrllimited="true" forcelimited="true" forcerange="-9 9" input="pos" biastype="affine" gainprm="180" biasprm="0 -180 -6.107"/>
     <general name="NK1" joint="NK1" ctrlrange="-0.523599 0.523599" ctrllimited="true" forcelimited="true" forcerange="-2.7 2.7" input="pos" biastype="affine" gainprm="54" biasprm="0 -54 -3.35281"/>
     <general name="NK2" joint="NK2" ctrlrange="-0.523599 0.523599" ctrllimited="true" forcelimited="true" forcerange="-2.7 2.7" input="pos" biastype="affine" gainprm="54" biasprm="0 -54 -3.35226"/>
-    <general name="RF1" joint="RF1" ctrlrange="-0.017453 1.58825" ctrllimited="true" forcelimited="true" forcerange="-0.8 0.8" input="pos" biastype="affine" gainprm="16" biasprm="0 -16 -0.647984"/>
-    <general name="RF2" joint="RF2" ctrlrange="-0.017453 1.58825" ctrllimited="true" forcelimited="true" forcerange="-0.8 0.8" input="pos" biastype="affine" gainprm="16" biasprm="0 -16 -0.647984"/>
-    <general name="RF3" joint="RF3" ctrlrange="-0.017453 1.58825" ctrllimited="true" forcelimited="true" forcerange="-0.8 0.8" input="pos" biastype="affine" gainprm="16" biasprm="0 -16 -0.647984"/>
-    <general name="RF4" joint="RF4" ctrlrange="-0.017453 1.58825" ctrllimited="true" forcelimited="true" forcerange="-0.8 0.8" input="pos" biastype="affine" gainprm="16" biasprm="0 -16 -0.647984"/>
-    <general name="RF5" joint="RF5" ctrlrange="-0.017453 1.58825" ctrllimited="true" forcelimited="true" forcerange="-1.6 1.6" input="pos" biastype="affine" gainprm="32" biasprm="0 -32 -0.916389"/>
-    <general name="LF1" joint="LF1" ctrlrange="-0.017453 1.58825" ctrllimited="true" forcelimited="true" forcerange="-0.8 0.8" input="pos" biastype="affine" gainprm="16" biasprm="0 -16 -0.647984"/>
-    <general name="LF2" joint="LF2" ctrlrange="-0.017453 1.58825" ctrllimited="true" forcelimited="true" forcerange="-0.8 0.8" input="pos" biastype="affine" gainprm="16" biasprm="0 -16 -0.647984"/>
-    <general name="LF3" joint="LF3" ctrlrange="-0.017453 1.58825" ctrllimited="true" forcelimited="true" forcerange="-0.8 0.8" input="pos" biastype="affine" gainprm="16" biasprm="0 -16 -0.647984"/>
-    <general name="LF4" joint="LF4" ctrlrange="-0.017453 1.58825" ctrllimited="true" forcelimited="true" forcerange="-0.8 0.8" input="pos" biastype="affine" gainprm="16" biasprm="0 -16 -0.647984"/>
-    <general name="LF5" joint="LF5" ctrlrange="-0.017453 1.58825" ctrllimited="true" forcelimited="true" forcerange="-1.6 1.6" input="pos" biastype="affine" gainprm="32" biasprm="0 -32 -0.916389"/>
+    <general name="RF1" joint="RF1" ctrlrange="-0.017453 1.58825" ctrllimited="true" forcelimited="true" forcerange="-0.8 0.8" input="pos" biastype="affine" gainprm="16" biasprm="0 -16 -0.650645"/>
+    <general name="RF2" joint="RF2" ctrlrange="-0.017453 1.58825" ctrllimited="true" forcelimited="true" forcerange="-0.8 0.8" input="pos" biastype="affine" gainprm="16" biasprm="0 -16 -0.650647"/>
+    <general name="RF3" joint="RF3" ctrlrange="-0.017453 1.58825" ctrllimited="true" forcelimited="true" forcerange="-0.8 0.8" input="pos" biastype="affine" gainprm="16" biasprm="0 -16 -0.650646"/>
+    <general name="RF4" joint="RF4" ctrlrange="-0.017453 1.58825" ctrllimited="true" forcelimited="true" forcerange="-0.8 0.8" input="pos" biastype="affine" gainprm="16" biasprm="0 -16 -0.650644"/>
+    <general name="RF5" joint="RF5" ctrlrange="-0.017453 1.58825" ctrllimited="true" forcelimited="true" forcerange="-1.6 1.6" input="pos" biastype="affine" gainprm="32" biasprm="0 -32 -0.920192"/>
+    <general name="LF1" joint="LF1" ctrlrange="-0.017453 1.58825" ctrllimited="true" forcelimited="true" forcerange="-0.8 0.8" input="pos" biastype="affine" gainprm="16" biasprm="0 -16 -0.650645"/>
+    <general name="LF2" joint="LF2" ctrlrange="-0.017453 1.58825" ctrllimited="true" forcelimited="true" forcerange="-0.8 0.8" input="pos" biastype="affine" gainprm="16" biasprm="0 -16 -0.650647"/>
+    <general name="LF3" joint="LF3" ctrlrange="-0.017453 1.58825" ctrllimited="true" forcelimited="true" forcerange="-0.8 0.8" input="pos" biastype="affine" gainprm="16" biasprm="0 -16 -0.650646"/>
+    <general name="LF4" joint="LF4" ctrlrange="-0.017453 1.58825" ctrllimited="true" forcelimited="true" forcerange="-0.8 0.8" input="pos" biastype="affine" gainprm="16" biasprm="0 -16 -0.650644"/>
+    <general name="LF5" joint="LF5" ctrlrange="-0.017453 1.58825" ctrllimited="true" forcelimited="true" forcerange="-1.6 1.6" input="pos" biastype="affine" gainprm="32" biasprm="0 -32 -0.920192"/>
   </actuator>
 
   <keyframe>

@@ -1,0 +1,1 @@
+"""Batched feasibility of a configuration at a stance (contacts, limits, collisions, statics)."""
