@@ -18,13 +18,17 @@ def test_summary_writes_summary_models_and_resolved_config(
     grid = tmp_path / "grid.yaml"
     grid.write_text("base: {n_rungs: 4}\nincline_deg: [80]\nrung_spacing_m: [0.25, 0.3]\n")
     hw = tmp_path / "hw.yaml"
-    hw.write_text("variants:\n  - name: stock\n  - name: thin\n    shin_thickness_delta_m: -0.015\n")
+    hw.write_text(
+        "variants:\n  - name: stock\n  - name: thin\n    shin_thickness_delta_m: -0.015\n"
+    )
     out = tmp_path / "out"
     assert main(["summary", "--variants", str(hw), "--ladders", str(grid), "--out", str(out)]) == 0
     text = capsys.readouterr().out
     assert "ladders: 2   variants: 2   scenes: 4" in text
     assert "Failed to import" not in text
-    lines = {line.split()[0]: line for line in text.splitlines() if line.startswith(("stock", "thin"))}
+    lines = {
+        line.split()[0]: line for line in text.splitlines() if line.startswith(("stock", "thin"))
+    }
     assert lines["stock"] != lines["thin"]
     assert (out / "summary.txt").read_text().strip() in text
     assert (out / "mjcf" / "hubo2plus.xml").exists()
@@ -45,7 +49,9 @@ def test_bad_hardware_file_is_one_line_error(
 ) -> None:
     hw = tmp_path / "hw.yaml"
     hw.write_text(yaml_text)
-    status = main(["summary", "--variants", str(hw), "--ladders", str(ROOT / "sweeps/default.yaml")])
+    status = main(
+        ["summary", "--variants", str(hw), "--ladders", str(ROOT / "sweeps/default.yaml")]
+    )
     err = capsys.readouterr().err.strip()
     assert status == 2
     assert err.startswith("ladderjax: error:") and needle in err and str(hw) in err

@@ -61,11 +61,16 @@ def test_stacked_values_differ_where_variants_do(scenes: list[mujoco.MjModel]) -
         finger = scenes[0].actuator("RF1").id
         d = mjx.kinematics(m, mjx.make_data(m))
         rung = scenes[0].site("ladder_rung0_top").id
-        return m.jnt_range[knee, 1], m.geom_size[shin, 0], m.actuator_forcerange[finger, 1], d.site_xpos[rung]
+        return (
+            m.jnt_range[knee, 1],
+            m.geom_size[shin, 0],
+            m.actuator_forcerange[finger, 1],
+            d.site_xpos[rung],
+        )
 
-    knee_hi, shin_half, finger_max, rung_top = jax.jit(
-        jax.vmap(probe, in_axes=(stacked.in_axes,))
-    )(stacked.model)
+    knee_hi, shin_half, finger_max, rung_top = jax.jit(jax.vmap(probe, in_axes=(stacked.in_axes,)))(
+        stacked.model
+    )
     for i, model in enumerate(scenes):
         assert float(knee_hi[i]) == pytest.approx(model.joint("RKP").range[1], rel=1e-6)
         assert float(shin_half[i]) == pytest.approx(model.geom("Body_RKP_shin1").size[0], rel=1e-6)

@@ -123,7 +123,9 @@ def test_friction_and_torque_scale_and_payload(stock: mujoco.MjModel) -> None:
 def test_stock_default_matches_real_hand() -> None:
     assert STOCK.finger_torque_nm == 0.8
     assert STOCK.thumb_torque_resolved_nm == 1.6
-    assert HardwareVariant(finger_torque_nm=2.0, thumb_torque_nm=None).thumb_torque_resolved_nm == 2.0
+    assert (
+        HardwareVariant(finger_torque_nm=2.0, thumb_torque_nm=None).thumb_torque_resolved_nm == 2.0
+    )
 
 
 @pytest.mark.parametrize(
