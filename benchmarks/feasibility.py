@@ -1,0 +1,92 @@
+"""Full feasibility checks per second (contacts, limits, collisions, equilibrium LP).
+
+Prints a table: batch size, compile time, run time per batch (median of repeats) and checks/s,
+plus the share of each part (kinematics only, + collisions, + LP) at the largest batch, so the
+bound is visible. Configurations are the standing keyframe plus noise at the standing stance,
+on the stock scene in front of a 75 deg ladder; the model is shared across the batch.
+
+Run: ``python benchmarks/feasibility.py [--batches 1 1000 16000 65536] [--repeats 3]``
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+from mujoco import mjx
+
+import ladderjax  # noqa: F401  (quiet MJX import)
+from ladderjax.feasibility.check import check, make_context
+from ladderjax.feasibility.holds import standing_stance
+from ladderjax.feasibility.kinematics import kinematics
+from ladderjax.feasibility.pairs import pair_distances
+from ladderjax.ladder.spec import LadderSpec
+from ladderjax.scene import scene_spec
+
+
+def _time(fn, args, repeats: int) -> tuple[float, float, object]:
+    """Compile time, median run time and the last output of ``jit(fn)(*args)``."""
+    t0 = time.perf_counter()
+    compiled = jax.jit(fn).lower(*args).compile()
+    compile_s = time.perf_counter() - t0
+    out = jax.block_until_ready(compiled(*args))
+    runs = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        out = jax.block_until_ready(compiled(*args))
+        runs.append(time.perf_counter() - t0)
+    return compile_s, statistics.median(runs), out
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--batches", type=int, nargs="+", default=[1, 1000, 16000, 65536])
+    parser.add_argument("--repeats", type=int, default=3)
+    args = parser.parse_args()
+    jax.config.update("jax_enable_x64", True)
+    model = scene_spec(LadderSpec(incline_deg=75.0)).spec.compile()
+    ctx = make_context(model)
+    mx = mjx.put_model(model)
+    q0 = np.array(model.key_qpos[0])
+    stance = standing_stance(model, q0)
+    print(f"device: {jax.devices()[0].device_kind}  ({jax.default_backend()})")
+    print(f"env pairs {ctx.env_pairs.size}, self pairs {ctx.self_pairs.size}")
+    print(f"{'batch':>8}{'compile s':>11}{'run ms':>11}{'checks/s':>14}{'feasible %':>12}")
+    rng = np.random.default_rng(0)
+    last = None
+    for n in args.batches:
+        qs = np.broadcast_to(q0, (n, model.nq)).copy()
+        qs[:, 7:] += rng.normal(0, 0.001, (n, model.nq - 7))
+        stances = jax.tree_util.tree_map(lambda x, n=n: np.broadcast_to(x, (n, *x.shape)), stance)
+        qs_j, st_j = jnp.asarray(qs), jax.tree_util.tree_map(jnp.asarray, stances)
+        full = jax.vmap(lambda q, s: check(ctx, mx, s, q).feasible)
+        compile_s, run_s, ok = _time(full, (qs_j, st_j), args.repeats)
+        feasible = 100 * float(np.mean(np.asarray(ok)))
+        print(f"{n:>8d}{compile_s:>11.1f}{run_s * 1e3:>11.2f}{n / run_s:>14.0f}{feasible:>12.1f}")
+        last = (n, qs_j, st_j, run_s)
+    if last is None:
+        return
+    n, qs_j, st_j, full_s = last
+    kin_only = jax.vmap(lambda q: kinematics(mx, q).com_m)
+
+    def collisions(q: jax.Array) -> tuple[jax.Array, jax.Array]:
+        k = kinematics(mx, q)
+        env = pair_distances(mx, k.geom_xpos, k.geom_xmat, ctx.env_pairs)
+        own = pair_distances(mx, k.geom_xpos, k.geom_xmat, ctx.self_pairs)
+        return env.min(), own.min()
+
+    with_coll = jax.vmap(collisions)
+    _, kin_s, _ = _time(kin_only, (qs_j,), args.repeats)
+    _, coll_s, _ = _time(with_coll, (qs_j,), args.repeats)
+    print(
+        f"\nat batch {n}: kinematics {kin_s * 1e3:.1f} ms, + collisions {coll_s * 1e3:.1f} ms, "
+        f"full check {full_s * 1e3:.1f} ms (LP and the rest: {(full_s - coll_s) * 1e3:.1f} ms)"
+    )
+
+
+if __name__ == "__main__":
+    main()

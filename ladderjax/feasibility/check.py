@@ -1,0 +1,326 @@
+"""The feasibility check: is configuration q feasible at stance s for hardware variant h?
+
+``check(ctx, m, stance, qpos)`` is written for ONE sample and is pure: the model ``m`` (an
+``mjx.Model``, e.g. one lane of a stacked model of hardware variants), the stance and the
+configuration are traced; ``ctx`` holds the static, structure-level data (pair lists, joint and
+actuator indices) built once per model structure by :func:`make_context`. Batch at the edge with
+``jax.vmap`` (see :func:`batched_check`), over samples, stances and stacked variants.
+
+What is checked (method.md, "A feasible configuration"), each with a signed margin:
+
+1. contacts met: every hold's robot points on their world points, its pinned axes aligned;
+2. joint limits of the variant;
+3. environment collision: robot geoms vs floor, rungs and stringers, except the pairs a hold
+   intends (the holding link's geoms vs the geom it holds);
+4. self collision on the pairs of :func:`ladderjax.feasibility.pairs.self_pairs`;
+5. static equilibrium with friction, joint torque limits and finger grip, jointly, as one LP
+   (:mod:`ladderjax.feasibility.equilibrium`); its margin t* is the stability margin.
+
+Failure behaviour: NaN anywhere (input or result) makes the check infeasible with reason
+``NON_FINITE``; an equilibrium LP that does not converge is infeasible (its own reason is kept
+in ``equilibrium.reason``), never feasible.
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass, field
+from typing import NamedTuple
+
+import jax
+import jax.numpy as jnp
+import mujoco
+import numpy as np
+from mujoco import mjx
+
+from ladderjax.feasibility.contact import ContactCheck, check_contacts
+from ladderjax.feasibility.equilibrium import (
+    EquilibriumResult,
+    equilibrium_problem,
+    grip_cap_from_finger_torque,
+    solve_equilibrium,
+)
+from ladderjax.feasibility.holds import LIMBS, MAX_CONTACTS, NO_GEOM, Stance, limb_side
+from ladderjax.feasibility.kinematics import kinematics, point_jacobian
+from ladderjax.feasibility.limits import LimitCheck, check_limits, hinge_joints
+from ladderjax.feasibility.pairs import (
+    GeomPairs,
+    environment_pairs,
+    pair_distances,
+    self_pairs,
+    world_geoms,
+)
+from ladderjax.robot.names import (
+    BODY_JOINTS,
+    FINGER_ACTUATORS,
+    FOOT_BODY,
+    HAND_BODY,
+    ROOT_BODY,
+    THUMB,
+    WRIST_BODY,
+)
+
+
+class Reason(enum.IntEnum):
+    """The first constraint that fails, in the order they are listed (0 = feasible)."""
+
+    OK = 0
+    NON_FINITE = 1
+    CONTACT = 2
+    JOINT_LIMIT = 3
+    ENV_COLLISION = 4
+    SELF_COLLISION = 5
+    EQUILIBRIUM = 6
+
+
+@dataclass(frozen=True)
+class CheckSettings:
+    """Tolerances of the check.
+
+    Attributes:
+        contact_tol_m: Allowed distance of a hold's robot point from its world point.
+        contact_tol_rad: Allowed angle of a hold's pinned axis from its world direction.
+        env_clearance_m: Required distance between robot and environment (0 = touching is ok).
+        self_clearance_m: Required distance between robot geom pairs.
+        n_edges: Friction pyramid edges (inscribed: conservative).
+        lp_iters: Interior-point iterations of the equilibrium LP.
+    """
+
+    contact_tol_m: float = 0.005
+    contact_tol_rad: float = 0.05
+    env_clearance_m: float = 0.0
+    self_clearance_m: float = 0.0
+    n_edges: int = 4
+    lp_iters: int = 20
+
+
+@dataclass(frozen=True, eq=False)
+class CheckContext:
+    """Static data of one model structure (numpy; closed over by the jitted check).
+
+    Attributes:
+        hinge_ids: (n_h,) limited hinge joints; ``hinge_qpos_adr`` their qpos addresses.
+        act_dof: (n_a,) dof addresses of the body joints (torque rows of the LP).
+        act_actuator: (n_a,) actuator ids of those joints (their force ranges are traced).
+        finger_actuator: (2, 4) actuator ids of each hand's non-thumb fingers (left, right).
+        env_pairs: Robot-vs-world geom pairs; ``self_pairs``: robot-vs-robot pairs.
+        limb_geoms: (4, ngeom) bool, geoms of each limb's holding link (hand: wrist, palm,
+            fingers; foot: ankle roll body and foot), in ``LIMBS`` order.
+        world_geom: (ngeom,) bool, geoms of the world (floor, ladder).
+        settings: Tolerances.
+    """
+
+    hinge_ids: np.ndarray
+    hinge_qpos_adr: np.ndarray
+    act_dof: np.ndarray
+    act_actuator: np.ndarray
+    finger_actuator: np.ndarray
+    env_pairs: GeomPairs
+    self_pairs: GeomPairs
+    limb_geoms: np.ndarray
+    world_geom: np.ndarray
+    settings: CheckSettings = field(default_factory=CheckSettings)
+
+
+def _subtree(model: mujoco.MjModel, root: int) -> set[int]:
+    out = {root}
+    for b in range(model.nbody):
+        p = b
+        while p > 0:
+            if p == root:
+                out.add(b)
+                break
+            p = int(model.body_parentid[p])
+    return out
+
+
+def make_context(model: mujoco.MjModel, settings: CheckSettings | None = None) -> CheckContext:
+    """Static check data of a compiled scene (any variant of the structure).
+
+    Args:
+        model: A compiled scene (robot + floor + ladder).
+        settings: Tolerances (defaults: :class:`CheckSettings`).
+
+    Returns:
+        The context.
+    """
+    hinge_ids, hinge_adr = hinge_joints(model)
+    act_dof = np.array([model.joint(j).dofadr[0] for j in BODY_JOINTS], dtype=np.int32)
+    act_actuator = np.array([model.actuator(j).id for j in BODY_JOINTS], dtype=np.int32)
+    fingers = [
+        [model.actuator(a).id for a in FINGER_ACTUATORS[s] if not a.endswith(THUMB)] for s in "LR"
+    ]
+    limb_geoms = np.zeros((len(LIMBS), model.ngeom), dtype=bool)
+    for i, limb in enumerate(LIMBS):
+        side = limb_side(limb)
+        if limb.endswith("hand"):
+            bodies = _subtree(model, model.body(WRIST_BODY[side]).id)
+            bodies.add(model.body(HAND_BODY[side]).id)
+        else:
+            foot = model.body(FOOT_BODY[side]).id
+            bodies = {foot, int(model.body_parentid[foot])}
+        limb_geoms[i] = np.isin(model.geom_bodyid, sorted(bodies))
+    return CheckContext(
+        hinge_ids=hinge_ids,
+        hinge_qpos_adr=hinge_adr,
+        act_dof=act_dof,
+        act_actuator=act_actuator,
+        finger_actuator=np.array(fingers, dtype=np.int32),
+        env_pairs=environment_pairs(model, ROOT_BODY),
+        self_pairs=self_pairs(model),
+        limb_geoms=limb_geoms,
+        world_geom=np.isin(np.arange(model.ngeom), world_geoms(model)),
+        settings=settings or CheckSettings(),
+    )
+
+
+class CollisionCheck(NamedTuple):
+    """Distances of the checked geom pairs.
+
+    Attributes:
+        distance_m: (n_pairs,) signed distances (intended pairs: +inf).
+        margin: () smallest ``distance - clearance`` (m).
+        worst: () index of that pair in the context's pair list.
+        ok: () margin >= 0.
+    """
+
+    distance_m: jax.Array
+    margin: jax.Array
+    worst: jax.Array
+    ok: jax.Array
+
+
+class Feasibility(NamedTuple):
+    """Everything the check found for one (model, stance, configuration).
+
+    Attributes:
+        feasible: () all constraints met.
+        reason: () :class:`Reason` of the first failing constraint.
+        contact: Contact errors and margin.
+        limits: Joint-limit margins.
+        env_collision: Robot-environment distances.
+        self_collision: Robot-robot distances.
+        equilibrium: The LP's result: stability margin t*, contact forces, joint torques.
+        stability_margin: () the LP's t* (>= 0 stable; for ranking within a stance type).
+        com_m: (3,) centre of mass.
+    """
+
+    feasible: jax.Array
+    reason: jax.Array
+    contact: ContactCheck
+    limits: LimitCheck
+    env_collision: CollisionCheck
+    self_collision: CollisionCheck
+    equilibrium: EquilibriumResult
+    stability_margin: jax.Array
+    com_m: jax.Array
+
+
+def _collision(distance: jax.Array, clearance: float) -> CollisionCheck:
+    if distance.shape[0] == 0:
+        zero = jnp.asarray(jnp.inf, distance.dtype)
+        return CollisionCheck(distance, zero, jnp.asarray(0), jnp.asarray(True))
+    margin = distance - clearance
+    worst = jnp.argmin(margin)
+    return CollisionCheck(distance, margin[worst], worst, margin[worst] >= 0.0)
+
+
+def _intended(ctx: CheckContext, stance: Stance) -> np.ndarray | jax.Array:
+    """(n_env_pairs,) bool: pairs a hold intends (its link's geoms vs the geom it holds)."""
+    g1, g2 = ctx.env_pairs.geom1, ctx.env_pairs.geom2
+    robot_is_1 = ~ctx.world_geom[g1]
+    robot = np.where(robot_is_1, g1, g2)
+    world = np.where(robot_is_1, g2, g1)
+    held = stance.active[:, None] & (stance.env_geom[:, None] == world[None, :])  # (4, P)
+    on_link = jnp.asarray(ctx.limb_geoms[:, robot])  # (4, P)
+    return jnp.any(held & on_link & (stance.env_geom[:, None] != NO_GEOM), axis=0)
+
+
+def check(ctx: CheckContext, m: mjx.Model, stance: Stance, qpos: jax.Array) -> Feasibility:
+    """Check one configuration at one stance for one model (see the module docstring).
+
+    Args:
+        ctx: Static data of the model structure (:func:`make_context`).
+        m: The MJX model of one hardware variant (traced).
+        stance: The stance (traced, fixed shape).
+        qpos: (nq,) configuration.
+
+    Returns:
+        The feasibility verdict with every margin.
+    """
+    s = ctx.settings
+    kin = kinematics(m, qpos)
+    contact = check_contacts(kin, stance, s.contact_tol_m, s.contact_tol_rad)
+    limits = check_limits(m, qpos, ctx.hinge_ids, ctx.hinge_qpos_adr)
+
+    env_d = pair_distances(m, kin.geom_xpos, kin.geom_xmat, ctx.env_pairs)
+    env_d = jnp.where(_intended(ctx, stance), jnp.inf, env_d)
+    env = _collision(env_d, s.env_clearance_m)
+    self_d = pair_distances(m, kin.geom_xpos, kin.geom_xmat, ctx.self_pairs)
+    selfc = _collision(self_d, s.self_clearance_m)
+
+    # Equilibrium: forces act at the holds' world points; Jacobians at the robot points.
+    n_c = len(LIMBS) * MAX_CONTACTS
+    live = (stance.contact_mask & stance.active[:, None]).reshape(n_c)
+    robot_pts = contact.point_world_m.reshape(n_c, 3)
+    bodies = jnp.repeat(stance.body_id, MAX_CONTACTS)
+    jac = jax.vmap(lambda b, p: point_jacobian(m, kin, b, p))(bodies, robot_pts)  # (n_c, 3, nv)
+    torque_max = m.actuator_forcerange[ctx.act_actuator, 1]
+    finger_nm = m.actuator_forcerange[ctx.finger_actuator, 1].min(axis=1)  # (2,)
+    rung_d = jnp.asarray(stance.rung_diameter_m)[:2]  # left, right hand
+    grip_cap = grip_cap_from_finger_torque(finger_nm, ctx.finger_actuator.shape[1], rung_d)
+    problem = equilibrium_problem(
+        stance.point_world_m.reshape(n_c, 3),
+        stance.normal.reshape(n_c, 3),
+        stance.mu.reshape(n_c),
+        kin.com_m,
+        kin.mass_kg,
+        mask=live,
+        gravity_m_s2=m.opt.gravity,
+        grip_group=stance.grip_group.reshape(n_c),
+        grip_cap_n=grip_cap,
+        jac_act=jac[:, :, ctx.act_dof],
+        gravity_torque_act_nm=kin.qfrc_gravity[ctx.act_dof],
+        torque_max_nm=torque_max,
+    )
+    eq = solve_equilibrium(problem, s.n_edges, s.lp_iters)
+
+    finite = jnp.all(jnp.isfinite(qpos)) & jnp.isfinite(contact.margin) & jnp.isfinite(eq.margin)
+    reason = jnp.select(
+        [~finite, ~contact.ok, ~limits.ok, ~env.ok, ~selfc.ok, ~eq.feasible],
+        [
+            Reason.NON_FINITE,
+            Reason.CONTACT,
+            Reason.JOINT_LIMIT,
+            Reason.ENV_COLLISION,
+            Reason.SELF_COLLISION,
+            Reason.EQUILIBRIUM,
+        ],
+        Reason.OK,
+    ).astype(jnp.int32)
+    return Feasibility(
+        feasible=reason == Reason.OK,
+        reason=reason,
+        contact=contact,
+        limits=limits,
+        env_collision=env,
+        self_collision=selfc,
+        equilibrium=eq,
+        stability_margin=eq.margin,
+        com_m=kin.com_m,
+    )
+
+
+def batched_check(ctx: CheckContext, model_in_axes: object = None):
+    """``jit(vmap(check))`` over (model, stance, qpos), compiled once per structure.
+
+    Args:
+        ctx: Static data.
+        model_in_axes: ``in_axes`` of the model (a stacked model's ``StackedModel.in_axes``,
+            or None to share one model across the batch).
+
+    Returns:
+        ``f(m, stance, qpos) -> Feasibility`` batched over the leading axis of stance and qpos
+        (and of the model where ``model_in_axes`` says so).
+    """
+    return jax.jit(jax.vmap(lambda m, st, q: check(ctx, m, st, q), in_axes=(model_in_axes, 0, 0)))
