@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import enum
 from dataclasses import dataclass, field
-from typing import NamedTuple
+from typing import Literal, NamedTuple
 
 import jax
 import jax.numpy as jnp
@@ -34,6 +34,7 @@ import numpy as np
 from mujoco import mjx
 
 from ladderjax.feasibility.contact import ContactCheck, check_contacts
+from ladderjax.feasibility.distance import box_box_sat
 from ladderjax.feasibility.equilibrium import (
     EquilibriumResult,
     equilibrium_problem,
@@ -83,7 +84,12 @@ class CheckSettings:
         env_clearance_m: Required distance between robot and environment (0 = touching is ok).
         self_clearance_m: Required distance between robot geom pairs.
         n_edges: Friction pyramid edges (inscribed: conservative).
-        lp_iters: Interior-point iterations of the equilibrium LP.
+        lp_iters: Interior-point iterations of the equilibrium LP (15: converged on every
+            HiGHS-checked problem of tests/test_equilibrium.py).
+        self_box_box: Box-box self-collision distances by the 15-axis separating-axis test
+            (``"sat"``: exact sign and penetration depth, a lower bound of the distance when
+            apart, ~5x cheaper) or exactly (``"exact"``: 24 edge-box distances when apart).
+            With ``self_clearance_m = 0`` both give the same verdicts.
     """
 
     contact_tol_m: float = 0.005
@@ -91,7 +97,8 @@ class CheckSettings:
     env_clearance_m: float = 0.0
     self_clearance_m: float = 0.0
     n_edges: int = 4
-    lp_iters: int = 20
+    lp_iters: int = 15
+    self_box_box: Literal["sat", "exact"] = "sat"
 
 
 @dataclass(frozen=True, eq=False)
@@ -256,7 +263,9 @@ def check(ctx: CheckContext, m: mjx.Model, stance: Stance, qpos: jax.Array) -> F
     env_d = pair_distances(m, kin.geom_xpos, kin.geom_xmat, ctx.env_pairs)
     env_d = jnp.where(_intended(ctx, stance), jnp.inf, env_d)
     env = _collision(env_d, s.env_clearance_m)
-    self_d = pair_distances(m, kin.geom_xpos, kin.geom_xmat, ctx.self_pairs)
+    box = int(mujoco.mjtGeom.mjGEOM_BOX)
+    fast = {(box, box): box_box_sat} if s.self_box_box == "sat" else None
+    self_d = pair_distances(m, kin.geom_xpos, kin.geom_xmat, ctx.self_pairs, fast)
     selfc = _collision(self_d, s.self_clearance_m)
 
     # Equilibrium: forces act at the holds' world points; Jacobians at the robot points.

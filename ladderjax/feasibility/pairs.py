@@ -39,6 +39,7 @@ every other pair.
 from __future__ import annotations
 
 import itertools
+from collections.abc import Mapping
 from typing import NamedTuple
 
 import jax
@@ -48,7 +49,7 @@ import numpy as np
 from mujoco import mjx
 
 from ladderjax.errors import ModelError, field_error
-from ladderjax.feasibility.distance import pair_function
+from ladderjax.feasibility.distance import PairFn, pair_function
 from ladderjax.robot.keyframe import KEYFRAME_NAME
 from ladderjax.robot.names import (
     FINGER_KEYS,
@@ -247,7 +248,11 @@ def self_pairs(
 
 
 def pair_distances(
-    m: mjx.Model, geom_xpos: jax.Array, geom_xmat: jax.Array, pairs: GeomPairs
+    m: mjx.Model,
+    geom_xpos: jax.Array,
+    geom_xmat: jax.Array,
+    pairs: GeomPairs,
+    overrides: Mapping[tuple[int, int], PairFn] | None = None,
 ) -> jax.Array:
     """Signed distances of ``pairs`` for one configuration.
 
@@ -257,6 +262,8 @@ def pair_distances(
         geom_xpos: (ngeom, 3) world geom positions (e.g. ``mjx.kinematics`` output).
         geom_xmat: (ngeom, 3, 3) world geom orientations.
         pairs: Static pairs (numpy; close over them instead of passing them through ``jit``).
+        overrides: Distance functions to use instead of :func:`pair_function` for some type
+            pairs, e.g. ``{(BOX, BOX): box_box_sat}`` (a faster function with the exact sign).
 
     Returns:
         (pairs.size,) signed distances, in the order of ``pairs`` (group by group).
@@ -268,7 +275,8 @@ def pair_distances(
         g1, g2 = pairs.geom1[lo:hi], pairs.geom2[lo:hi]
         first = (m.geom_size[g1], geom_xpos[g1], geom_xmat[g1])
         second = (m.geom_size[g2], geom_xpos[g2], geom_xmat[g2])
-        out.append(jax.vmap(pair_function(type1, type2))(*first, *second))
+        fn = (overrides or {}).get((type1, type2)) or pair_function(type1, type2)
+        out.append(jax.vmap(fn)(*first, *second))
     if not out:
         return jnp.zeros((0,), dtype=geom_xpos.dtype)
     return jnp.concatenate(out)
