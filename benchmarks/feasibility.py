@@ -16,11 +16,13 @@ import time
 
 import jax
 import jax.numpy as jnp
+import mujoco
 import numpy as np
 from mujoco import mjx
 
 import ladderjax  # noqa: F401  (quiet MJX import)
 from ladderjax.feasibility.check import check, make_context
+from ladderjax.feasibility.distance import box_box_sat
 from ladderjax.feasibility.holds import standing_stance
 from ladderjax.feasibility.kinematics import kinematics
 from ladderjax.feasibility.pairs import pair_distances
@@ -73,10 +75,14 @@ def main() -> None:
     n, qs_j, st_j, full_s = last
     kin_only = jax.vmap(lambda q: kinematics(mx, q).com_m)
 
+    box = int(mujoco.mjtGeom.mjGEOM_BOX)  # self box-box by SAT, as the check does by default
+
     def collisions(q: jax.Array) -> tuple[jax.Array, jax.Array]:
         k = kinematics(mx, q)
         env = pair_distances(mx, k.geom_xpos, k.geom_xmat, ctx.env_pairs)
-        own = pair_distances(mx, k.geom_xpos, k.geom_xmat, ctx.self_pairs)
+        own = pair_distances(
+            mx, k.geom_xpos, k.geom_xmat, ctx.self_pairs, {(box, box): box_box_sat}
+        )
         return env.min(), own.min()
 
     with_coll = jax.vmap(collisions)
