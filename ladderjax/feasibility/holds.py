@@ -24,7 +24,7 @@ from typing import Literal, NamedTuple
 import mujoco
 import numpy as np
 
-from ladderjax.ladder.geometry import rung_points
+from ladderjax.ladder.geometry import RungPoints, rung_points
 from ladderjax.ladder.spec import LadderSpec
 from ladderjax.robot.feet import sole_geometry
 from ladderjax.robot.names import Side, foot_site, hand_site
@@ -143,6 +143,15 @@ def no_hold() -> Hold:
 _X, _Y, _Z = np.eye(3)
 
 
+def _rung(
+    model: mujoco.MjModel, ladder: LadderSpec, rung: int, prefix: str
+) -> tuple[RungPoints, int]:
+    """The ladder's rung points and the geom id of rung ``rung`` (checked to exist)."""
+    if not 0 <= rung < ladder.n_rungs:
+        raise ValueError(f"rung = {rung} is outside 0..{ladder.n_rungs - 1}")
+    return rung_points(ladder), int(model.geom(f"{prefix}_rung{rung}").id)
+
+
 def hand_on_rung(
     model: mujoco.MjModel,
     ladder: LadderSpec,
@@ -159,9 +168,7 @@ def hand_on_rung(
     hand's site frame must be the world frame (palm facing down, fingers pointing over the
     rung, the rung along the site y axis).
     """
-    pts = rung_points(ladder)
-    if not 0 <= rung < ladder.n_rungs:
-        raise ValueError(f"rung = {rung} is outside 0..{ladder.n_rungs - 1}")
+    pts, geom = _rung(model, ladder, rung, prefix)
     offset = np.array([0.0, y_m, 0.0])
     body, push_local, rot = _site_local(model, hand_site(side, "push"))
     _, pull_local, _ = _site_local(model, hand_site(side, "pull"))
@@ -175,7 +182,7 @@ def hand_on_rung(
         [NO_GRIP, group],
         [rot[:, 2], rot[:, 0]],
         [_Z, _X],
-        int(model.geom(f"{prefix}_rung{rung}").id),
+        geom,
         2 * ladder.rung.half_height_m,
     )
 
@@ -191,9 +198,7 @@ def foot_on_rung(
 ) -> Hold:
     """A foot standing on rung ``rung``: the mid-foot point on the rung's top (normal +z);
     the sole level and the foot pointing at the ladder (+x)."""
-    pts = rung_points(ladder)
-    if not 0 <= rung < ladder.n_rungs:
-        raise ValueError(f"rung = {rung} is outside 0..{ladder.n_rungs - 1}")
+    pts, geom = _rung(model, ladder, rung, prefix)
     body, mid_local, rot = _site_local(model, foot_site(side, "mid"))
     return _hold(
         body,
@@ -204,7 +209,7 @@ def foot_on_rung(
         [NO_GRIP],
         [rot[:, 2], rot[:, 0]],
         [_Z, _X],
-        int(model.geom(f"{prefix}_rung{rung}").id),
+        geom,
         2 * ladder.rung.half_height_m,
     )
 
