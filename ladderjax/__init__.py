@@ -23,6 +23,17 @@ from .errors import ModelError as ModelError
 from .errors import SpecError as SpecError
 from .export import ExportSet as ExportSet
 from .export import export_models as export_models
+from .feasibility.check import CheckSettings as CheckSettings
+from .feasibility.check import Feasibility as Feasibility
+from .feasibility.check import batched_check as batched_check
+from .feasibility.check import check as check
+from .feasibility.check import make_context as make_context
+from .feasibility.holds import Stance as Stance
+from .feasibility.holds import foot_on_ground as foot_on_ground
+from .feasibility.holds import foot_on_rung as foot_on_rung
+from .feasibility.holds import hand_on_rung as hand_on_rung
+from .feasibility.holds import make_stance as make_stance
+from .feasibility.holds import standing_stance as standing_stance
 from .ladder.build import add_ladder as add_ladder
 from .ladder.build import ladder_spec as ladder_spec
 from .ladder.mesh import export_ladder_mesh as export_ladder_mesh
