@@ -22,7 +22,13 @@ from ladderjax.batch_models import compile_grid
 from ladderjax.config.grid import LadderGrid
 from ladderjax.config.hardware import HardwareConfig
 from ladderjax.robot.hubo import RobotBuild
-from ladderjax.robot.names import FINGER_ACTUATORS, HEAD_BODY, LEG_PITCH_JOINTS, SHIN_GEOMS
+from ladderjax.robot.names import (
+    FINGER_ACTUATORS,
+    HEAD_BODY,
+    SHIN_GEOMS,
+    SIDES,
+    foot_site,
+)
 
 
 @dataclass(frozen=True)
@@ -74,7 +80,7 @@ def head_top_ref_m(model: mujoco.MjModel) -> float:
     data = mujoco.MjData(model)
     data.qpos[:] = model.qpos0
     mujoco.mj_kinematics(model, data)
-    sole_z = min(data.site(f"{s}foot_corner{i}").xpos[2] for s in "rl" for i in range(4))
+    sole_z = min(data.site(foot_site(s, i)).xpos[2] for s in SIDES for i in range(4))
     head = model.body(HEAD_BODY).id
     tops = [
         data.geom_xpos[g][2] + (np.abs(data.geom_xmat[g].reshape(3, 3)) @ model.geom_size[g])[2]
@@ -87,11 +93,10 @@ def head_top_ref_m(model: mujoco.MjModel) -> float:
 def _variant_row(name: str, model: mujoco.MjModel) -> VariantRow:
     shin_front = max(model.geom(g).pos[0] + model.geom(g).size[0] for g in SHIN_GEOMS)
     fingers = [float(model.actuator(a).forcerange[1]) for a in FINGER_ACTUATORS["R"]]
-    hips = [j for j, k in LEG_PITCH_JOINTS.items() if k == "hip_pitch"]
     return VariantRow(
         name=name,
         mass_kg=float(model.body_subtreemass[model.body("Body_Torso").id]),
-        hip_pitch_deg=_deg_range(model, hips[0]),
+        hip_pitch_deg=_deg_range(model, "RHP"),
         knee_pitch_deg=_deg_range(model, "RKP"),
         ankle_pitch_deg=_deg_range(model, "RAP"),
         shin_front_x_m=float(shin_front),

@@ -49,6 +49,7 @@ from ladderjax.feasibility.pairs import (
     environment_pairs,
     pair_distances,
     self_pairs,
+    subtree_bodies,
     world_geoms,
 )
 from ladderjax.robot.names import (
@@ -129,18 +130,6 @@ class CheckContext:
     settings: CheckSettings = field(default_factory=CheckSettings)
 
 
-def _subtree(model: mujoco.MjModel, root: int) -> set[int]:
-    out = {root}
-    for b in range(model.nbody):
-        p = b
-        while p > 0:
-            if p == root:
-                out.add(b)
-                break
-            p = int(model.body_parentid[p])
-    return out
-
-
 def make_context(model: mujoco.MjModel, settings: CheckSettings | None = None) -> CheckContext:
     """Static check data of a compiled scene (any variant of the structure).
 
@@ -161,7 +150,7 @@ def make_context(model: mujoco.MjModel, settings: CheckSettings | None = None) -
     for i, limb in enumerate(LIMBS):
         side = limb_side(limb)
         if limb.endswith("hand"):
-            bodies = _subtree(model, model.body(WRIST_BODY[side]).id)
+            bodies = subtree_bodies(model, model.body(WRIST_BODY[side]).id)
             bodies.add(model.body(HAND_BODY[side]).id)
         else:
             foot = model.body(FOOT_BODY[side]).id

@@ -152,6 +152,33 @@ def _rung(
     return rung_points(ladder), int(model.geom(f"{prefix}_rung{rung}").id)
 
 
+def _rung_hold(
+    body: int,
+    site_rot: np.ndarray,
+    points_local: list[np.ndarray],
+    points_world: list[np.ndarray],
+    normals: list[np.ndarray],
+    grip: list[int],
+    ladder: LadderSpec,
+    geom: int,
+    mu: float | None,
+) -> Hold:
+    """A hold on a rung: the site frame's z pinned to world up and its x to world +x (rungs are
+    level and run along world y), the ladder's friction unless ``mu`` is given."""
+    return _hold(
+        body,
+        points_local,
+        points_world,
+        normals,
+        ladder.friction if mu is None else mu,
+        grip,
+        [site_rot[:, 2], site_rot[:, 0]],
+        [_Z, _X],
+        geom,
+        2 * ladder.rung.half_height_m,
+    )
+
+
 def hand_on_rung(
     model: mujoco.MjModel,
     ladder: LadderSpec,
@@ -173,17 +200,16 @@ def hand_on_rung(
     body, push_local, rot = _site_local(model, hand_site(side, "push"))
     _, pull_local, _ = _site_local(model, hand_site(side, "pull"))
     group = 0 if side == "L" else 1
-    return _hold(
+    return _rung_hold(
         body,
+        rot,
         [push_local, pull_local],
         [pts.top_m[rung] + offset, pts.back_m[rung] + offset],
         [_Z, _X],
-        ladder.friction if mu is None else mu,
         [NO_GRIP, group],
-        [rot[:, 2], rot[:, 0]],
-        [_Z, _X],
+        ladder,
         geom,
-        2 * ladder.rung.half_height_m,
+        mu,
     )
 
 
@@ -200,17 +226,16 @@ def foot_on_rung(
     the sole level and the foot pointing at the ladder (+x)."""
     pts, geom = _rung(model, ladder, rung, prefix)
     body, mid_local, rot = _site_local(model, foot_site(side, "mid"))
-    return _hold(
+    return _rung_hold(
         body,
+        rot,
         [mid_local],
         [pts.top_m[rung] + np.array([0.0, y_m, 0.0])],
         [_Z],
-        ladder.friction if mu is None else mu,
         [NO_GRIP],
-        [rot[:, 2], rot[:, 0]],
-        [_Z, _X],
+        ladder,
         geom,
-        2 * ladder.rung.half_height_m,
+        mu,
     )
 
 

@@ -118,7 +118,7 @@ def _body_id(model: mujoco.MjModel, name: str) -> int:
     return int(body)
 
 
-def _subtree_bodies(model: mujoco.MjModel, root: int) -> set[int]:
+def subtree_bodies(model: mujoco.MjModel, root: int) -> set[int]:
     """Bodies of the subtree rooted at ``root`` (parents have smaller ids than children)."""
     bodies = {root}
     for b in range(root + 1, model.nbody):
@@ -129,7 +129,7 @@ def _subtree_bodies(model: mujoco.MjModel, root: int) -> set[int]:
 
 def robot_geoms(model: mujoco.MjModel, root_body: str = ROOT_BODY) -> np.ndarray:
     """Ids (ascending) of the geoms on ``root_body`` and its descendants."""
-    bodies = _subtree_bodies(model, _body_id(model, root_body))
+    bodies = subtree_bodies(model, _body_id(model, root_body))
     return np.array([g for g in range(model.ngeom) if model.geom_bodyid[g] in bodies], int)
 
 
@@ -181,7 +181,7 @@ def _hand_of(model: mujoco.MjModel) -> dict[int, str]:
     """Side of every body in a hand (the wrist-pitch subtree)."""
     hand = {}
     for side in SIDES:
-        for b in _subtree_bodies(model, _body_id(model, WRIST_BODY[side])):
+        for b in subtree_bodies(model, _body_id(model, WRIST_BODY[side])):
             hand[b] = side
     return hand
 

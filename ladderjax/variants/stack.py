@@ -184,12 +184,11 @@ def stack_models(
         if td != treedef:
             raise ModelError(f"model {label!r} has MJX metadata that differs from {labels[0]!r}")
     stacked_leaves, axes = [], []
-    for i, leaf in enumerate(flat[0][0]):
+    for i in range(len(flat[0][0])):
         column = [np.asarray(f[0][i]) for f in flat]
         same = all(c.shape == column[0].shape and np.array_equal(c, column[0]) for c in column[1:])
         stacked_leaves.append(column[0] if same else np.stack(column))
         axes.append(None if same else 0)
-        del leaf
     model = jax.device_put(jax.tree_util.tree_unflatten(treedef, stacked_leaves))
     in_axes = jax.tree_util.tree_unflatten(treedef, axes)
     return StackedModel(model=model, in_axes=in_axes, size=len(models))
