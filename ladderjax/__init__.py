@@ -41,6 +41,15 @@ from .ladder.mesh import ladder_mesh as ladder_mesh
 from .ladder.spec import LadderSpec as LadderSpec
 from .ladder.spec import RungSection as RungSection
 from .ladder.spec import StringerSection as StringerSection
+from .planner.descent import PlannerSettings as PlannerSettings
+from .planner.plan import Plan as Plan
+from .planner.plan import load_plan as load_plan
+from .planner.plan import save_plan as save_plan
+from .planner.run import build_setup as build_setup
+from .planner.run import plan_all as plan_all
+from .report import read_results as read_results
+from .report import write_report as write_report
+from .report import write_results as write_results
 from .robot.hubo import RobotBuild as RobotBuild
 from .robot.hubo import build_hubo_spec as build_hubo_spec
 from .scene import robot_spec as robot_spec
@@ -49,3 +58,4 @@ from .variants.apply import apply_variant as apply_variant
 from .variants.hardware import HardwareVariant as HardwareVariant
 from .variants.stack import StackedModel as StackedModel
 from .variants.stack import stack_models as stack_models
+from .viz import record_plan as record_plan

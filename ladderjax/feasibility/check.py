@@ -221,7 +221,7 @@ def _collision(distance: jax.Array, clearance: float) -> CollisionCheck:
     return CollisionCheck(distance, margin[worst], worst, margin[worst] >= 0.0)
 
 
-def _intended(ctx: CheckContext, stance: Stance) -> np.ndarray | jax.Array:
+def intended_pairs(ctx: CheckContext, stance: Stance) -> np.ndarray | jax.Array:
     """(n_env_pairs,) bool: pairs a hold intends (its link's geoms vs the geom it holds)."""
     g1, g2 = ctx.env_pairs.geom1, ctx.env_pairs.geom2
     robot_is_1 = ~ctx.world_geom[g1]
@@ -250,7 +250,7 @@ def check(ctx: CheckContext, m: mjx.Model, stance: Stance, qpos: jax.Array) -> F
     limits = check_limits(m, qpos, ctx.hinge_ids, ctx.hinge_qpos_adr)
 
     env_d = pair_distances(m, kin.geom_xpos, kin.geom_xmat, ctx.env_pairs)
-    env_d = jnp.where(_intended(ctx, stance), jnp.inf, env_d)
+    env_d = jnp.where(intended_pairs(ctx, stance), jnp.inf, env_d)
     env = _collision(env_d, s.env_clearance_m)
     box = int(mujoco.mjtGeom.mjGEOM_BOX)
     fast = {(box, box): box_box_sat} if s.self_box_box == "sat" else None

@@ -19,7 +19,8 @@ Two lists, built once from a compiled ``mujoco.MjModel`` (numpy, static):
     housing, palm plate, the other fingers): the hand's internal clearances are the hand
     designer's business, and its coarse boxes touch at every finger position;
   - :data:`EXPLICIT_EXCLUSIONS`: the thumb against the forearm (wrist-yaw body), whose coarse
-    hull swallows the thumb base (5.6 mm overlap in ``"stand"``).
+    hull swallows the thumb base (5.6 mm overlap in ``"stand"``), and bodies across the hip,
+    shoulder and ankle compound joints, whose boxes meet at flexions the real robot reaches.
 
 Pairs are grouped by type pair so that each group is one vmapped call of
 :func:`ladderjax.feasibility.distance.pair_function`. In a pair, ``geom1`` has the smaller
@@ -61,10 +62,21 @@ from ladderjax.robot.names import (
 )
 
 # Body pairs excluded from self collision whatever the poses (see the module docstring).
-EXPLICIT_EXCLUSIONS: tuple[tuple[str, str], ...] = tuple(
-    (f"Body_{side}WY", finger_body(side, "F5", segment))
-    for side in SIDES
-    for segment in FINGER_SEGMENTS
+EXPLICIT_EXCLUSIONS: tuple[tuple[str, str], ...] = (
+    *(
+        (f"Body_{side}WY", finger_body(side, "F5", segment))
+        for side in SIDES
+        for segment in FINGER_SEGMENTS
+    ),
+    # Bodies across a compound joint (axes through one point): the pelvis and the thigh
+    # (hip yaw-roll-pitch), the torso and the shoulder pitch bodies against the upper arm
+    # (shoulder pitch-roll-yaw) and the shin and
+    # the ankle roll body (pitch-roll). Their coarse hull boxes overlap at flexions the real
+    # shells clear (e.g. hip pitch past ~50 deg of the stock -85..92 deg range).
+    *(("Body_Hip", f"Body_{side}HP") for side in SIDES),
+    *((f"Body_{side}SP", f"Body_{side}SY") for side in SIDES),
+    *(("Body_Torso", f"Body_{side}SY") for side in SIDES),
+    *((f"Body_{side}KP", f"Body_{side}AR") for side in SIDES),
 )
 # Geoms closer than this at a rest pose count as touching there (the "Default" rule).
 REST_MARGIN_M = 1e-3

@@ -1,0 +1,468 @@
+"""Randomized sequential descent over the primitives (method.md, "Planner"), as a coroutine.
+
+:func:`plan_problem` is a generator: it yields :class:`~ladderjax.planner.engine.Request`
+batches and receives their responses, so a runner decides how they are evaluated (all samples
+of a step in one call, many problems in lockstep; or one sample at a time). For each primitive
+instance, in order:
+
+1. *lift*: the start configuration must be feasible with the moving limbs touching but unloaded
+   (the robot balances on the other holds);
+2. *destination*: n samples (hold moved along its rung, configuration perturbed around the mink
+   seed; both radii grow with the sample index, so sample 0 is the seed itself) go through IK
+   onto the new stance, retraction and the check at the new stance and at the landing stance
+   (moving limbs touching, unloaded); the feasible one closest to the seed wins;
+3. *waypoints*: the moving limbs' lift-off and approach points (offsets of the old and new holds
+   that clear the rungs), n samples each by IK at the support stance with the limb drawn to the
+   waypoint; the feasible one closest to its prior wins;
+4. *path*: contact-space recursive interpolation between the knots (start, waypoints,
+   destination): joint-space midpoints projected back onto the supporting contacts by IK,
+   recursively, until neighbours are closer than ``eps_rad``; every configuration is checked at
+   its segment's stance.
+
+A failure anywhere restarts the sequence from the top (the paper's rule) with fresh random
+draws, until every primitive is planned or the wall-clock cutoff passes; the longest sequence
+found is kept, with what blocked it.
+"""
+
+from __future__ import annotations
+
+import time
+import zlib
+from collections import Counter
+from collections.abc import Generator, Mapping, Sequence
+from dataclasses import asdict, dataclass
+
+import mujoco
+import numpy as np
+
+from ladderjax.feasibility.check import CheckContext, Reason
+from ladderjax.feasibility.holds import LIMBS, Limb, Stance, stack_stances
+from ladderjax.ladder.spec import LadderSpec
+from ladderjax.planner.engine import NOT_EVALUATED, Request, Response
+from ladderjax.planner.holdspec import HoldSpec, free_stance, offset, stance_of, to_hold, touching
+from ladderjax.planner.interp import interpolate
+from ladderjax.planner.plan import Plan, PrimitiveStatus
+from ladderjax.planner.primitives import Step
+from ladderjax.robot.names import BODY_JOINTS
+from ladderjax.variants.hardware import HardwareVariant
+
+
+@dataclass(frozen=True)
+class PlannerSettings:
+    """Planner parameters (defaults: the paper's where it gives them, else ours).
+
+    Attributes:
+        n_samples: Samples per inner sampling step (the paper: 50).
+        time_limit_s: Wall-clock cutoff per problem (the paper: 60 s).
+        rungs: Climbing cycles after mounting (1: all 7 primitives; 2: one more rung).
+        seed: Seed of the random draws.
+        joint_radius_rad: Perturbation radius of body joints at the last sample.
+        root_radius_m: Perturbation radius of the root position at the last sample.
+        hold_radius_m: Radius of the hold's shift along its rung at the last sample.
+        dest_iters: IK iterations of destinations and waypoints.
+        project_iters: IK iterations of a path midpoint's projection.
+        eps_rad: Path resolution: largest joint change between neighbouring configurations.
+        max_depth: Largest bisection depth of a path segment.
+        speed_rad_s: Joint speed limit used to time the plan.
+        max_attempts: Restarts from the top before giving up (besides the cutoff).
+    """
+
+    n_samples: int = 50
+    time_limit_s: float = 60.0
+    rungs: int = 1
+    seed: int = 0
+    joint_radius_rad: float = 0.3
+    root_radius_m: float = 0.03
+    hold_radius_m: float = 0.03
+    dest_iters: int = 40
+    project_iters: int = 10
+    eps_rad: float = 0.05
+    max_depth: int = 7
+    speed_rad_s: float = 0.5
+    max_attempts: int = 1000
+
+
+@dataclass(frozen=True, eq=False)
+class Problem:
+    """One (ladder, variant) planning problem.
+
+    Attributes:
+        ladder: The ladder; ``variant`` the hardware variant.
+        lane: Its lane in the engine's stacked model.
+        model: Its compiled scene (host; for hold construction and names).
+        steps: The primitive instances to plan.
+        holds: For each step, every limb's seed hold at its destination stance.
+        start_holds: The holds of the start (feet on the ground).
+        seeds: (n_steps, nq) mink seeds of the destinations.
+        q_start: (nq,) standing configuration.
+    """
+
+    ladder: LadderSpec
+    variant: HardwareVariant
+    lane: int
+    model: mujoco.MjModel
+    steps: tuple[Step, ...]
+    holds: tuple[Mapping[Limb, HoldSpec], ...]
+    start_holds: Mapping[Limb, HoldSpec]
+    seeds: np.ndarray
+    q_start: np.ndarray
+
+
+def problem_rng(problem: Problem, seed: int) -> np.random.Generator:
+    """The problem's random stream: from the seed and the problem's identity, not its lane,
+    so a plan does not depend on which other problems share the batch."""
+    key = f"{problem.ladder!r}|{problem.variant!r}".encode()
+    return np.random.default_rng([seed, zlib.crc32(key)])
+
+
+@dataclass
+class _Piece:
+    """Configurations of one primitive's paths and what holds them."""
+
+    q: list[np.ndarray]
+    stance: list[int]
+    forces: list[np.ndarray]
+    torques: list[np.ndarray]
+
+
+class _Failure(Exception):
+    def __init__(self, stage: str, reasons: Counter, blocking: str) -> None:
+        super().__init__(stage)
+        self.stage, self.reasons, self.blocking = stage, reasons, blocking
+
+
+def _body_adr(model: mujoco.MjModel) -> np.ndarray:
+    return np.array([model.joint(j).qposadr[0] for j in BODY_JOINTS])
+
+
+def describe(ctx: CheckContext, model: mujoco.MjModel, reason: int, worst: int) -> str:
+    """``"<constraint>: <element>"`` for a failure (pair geoms or joint name)."""
+    name = Reason(reason).name.lower() if reason >= 0 else "not_evaluated"
+    if worst < 0:
+        return name
+    if reason == Reason.JOINT_LIMIT:
+        jnt = int(ctx.hinge_ids[worst])
+        return f"{name}: {model.joint(jnt).name}"
+    pairs = ctx.env_pairs if reason == Reason.ENV_COLLISION else ctx.self_pairs
+    if reason in (Reason.ENV_COLLISION, Reason.SELF_COLLISION):
+        g1, g2 = int(pairs.geom1[worst]), int(pairs.geom2[worst])
+        return f"{name}: {model.geom(g1).name} / {model.geom(g2).name}"
+    return name
+
+
+def _failure(ctx: CheckContext, model: mujoco.MjModel, stage: str, resp: Response) -> _Failure:
+    evaluated = resp.evaluated & (resp.reason != Reason.OK) & (resp.reason != NOT_EVALUATED)
+    details = Counter(
+        describe(ctx, model, int(r), int(w))
+        for r, w in zip(resp.reason[evaluated], resp.worst[evaluated], strict=True)
+    )
+    reasons = Counter(Reason(int(r)).name.lower() for r in resp.reason[evaluated])
+    blocking = details.most_common(1)[0][0] if details else "none evaluated"
+    return _Failure(stage, reasons, blocking)
+
+
+def _batch(stance: Stance, k: int) -> Stance:
+    return stack_stances([stance] * k)
+
+
+def _request(
+    problem: Problem,
+    stance: Stance | list[Stance],
+    also: Stance | list[Stance],
+    goal: Stance | list[Stance],
+    q_init: np.ndarray,
+    q_prior: np.ndarray,
+    iters: int,
+    mode: str,
+    retract: bool = True,
+) -> Request:
+    k = q_init.shape[0]
+
+    def b(s: Stance | list[Stance]) -> Stance:
+        return stack_stances(s) if isinstance(s, list) else _batch(s, k)
+
+    return Request(
+        lane=np.full(k, problem.lane, dtype=np.int32),
+        stance=b(stance),
+        also=b(also),
+        goal=b(goal),
+        q_init=q_init,
+        q_prior=q_prior,
+        iters=iters,
+        mode=mode,  # type: ignore[arg-type]
+        retract=retract,
+    )
+
+
+def _perturb(
+    problem: Problem, rng: np.random.Generator, q_seed: np.ndarray, n: int, s: PlannerSettings
+) -> np.ndarray:
+    """n configurations around ``q_seed``: sample i within radius ``r_max * i / (n - 1)``."""
+    adr = _body_adr(problem.model)
+    scale = np.arange(n) / max(n - 1, 1)
+    q = np.repeat(q_seed[None], n, axis=0)
+    q[:, adr] += rng.uniform(-1, 1, (n, adr.size)) * s.joint_radius_rad * scale[:, None]
+    q[:, :3] += rng.uniform(-1, 1, (n, 3)) * s.root_radius_m * scale[:, None]
+    return q
+
+
+def _pick(resp: Response, q_ref: np.ndarray, adr: np.ndarray) -> int | None:
+    """The feasible sample closest to ``q_ref`` (body joints), or None."""
+    ok = np.flatnonzero(resp.feasible & resp.evaluated)
+    if ok.size == 0:
+        return None
+    dist = np.linalg.norm(resp.q[ok][:, adr] - q_ref[adr], axis=1)
+    return int(ok[np.argmin(dist)])
+
+
+def _holds(problem: Problem, specs: Mapping[Limb, HoldSpec], mu: float) -> dict[Limb, object]:
+    return {
+        limb: to_hold(problem.model, problem.ladder, limb, spec, mu) for limb, spec in specs.items()
+    }
+
+
+def _primitive(
+    problem: Problem,
+    ctx: CheckContext,
+    i_step: int,
+    q_cur: np.ndarray,
+    cur: Mapping[Limb, HoldSpec],
+    rng: np.random.Generator,
+    s: PlannerSettings,
+    stances: list[Stance],
+    names: list[str],
+) -> Generator[Request, Response, tuple[np.ndarray, dict[Limb, HoldSpec], _Piece]]:
+    """Plan one primitive instance; raises :class:`_Failure`."""
+    step = problem.steps[i_step]
+    prim = step.primitive
+    mu = problem.ladder.friction
+    model = problem.model
+    adr = _body_adr(model)
+    moving = prim.limbs
+    old: dict[Limb, HoldSpec] = {limb: cur[limb] for limb in moving if limb in cur}
+    support_specs: dict[Limb, HoldSpec] = {limb: h for limb, h in cur.items() if limb not in moving}
+    support = _holds(problem, support_specs, mu)
+    old_holds = _holds(problem, old, mu)
+
+    def add(stance: Stance, name: str) -> int:
+        stances.append(stance)
+        names.append(f"{prim.name}[{step.cycle}]: {name}")
+        return len(stances) - 1
+
+    s_support = stance_of(support)  # type: ignore[arg-type]
+    s_lift = stance_of(support | {k: touching(h) for k, h in old_holds.items()})  # type: ignore[arg-type]
+
+    # 1. Lift: balance on the other holds with the moving limbs touching, unloaded.
+    if old:
+        resp = yield _request(
+            problem, s_lift, s_lift, free_stance(), q_cur[None], q_cur[None], 0, "all"
+        )
+        if not resp.feasible[0]:
+            raise _failure(ctx, model, "lift", resp)
+
+    # 2. Destination: n samples of (hold, configuration) around the seed.
+    n = s.n_samples
+    seed_q = problem.seeds[i_step]
+    scale = np.arange(n) / max(n - 1, 1)
+    shifts = rng.uniform(-1, 1, (n, len(moving))) * s.hold_radius_m * scale[:, None]
+    new_specs: list[dict[Limb, HoldSpec]] = [
+        {
+            limb: problem.holds[i_step][limb].shifted(float(shifts[j, li]))
+            for li, limb in enumerate(moving)
+        }
+        for j in range(n)
+    ]
+    new_holds = [_holds(problem, spec, mu) for spec in new_specs]
+    s_new = [stance_of(support | h) for h in new_holds]  # type: ignore[arg-type]
+    s_land = [stance_of(support | {k: touching(v) for k, v in h.items()}) for h in new_holds]  # type: ignore[arg-type]
+    q_init = _perturb(problem, rng, seed_q, n, s)
+    resp = yield _request(
+        problem,
+        s_new,
+        s_land,
+        free_stance(),
+        q_init,
+        np.repeat(seed_q[None], n, 0),
+        s.dest_iters,
+        "any",
+    )
+    j = _pick(resp, seed_q, adr)
+    if j is None:
+        raise _failure(ctx, model, "destination", resp)
+    j_dest = j
+    q_dest = resp.q[j]
+    dest_forces, dest_torques = resp.forces_n[j], resp.torques_nm[j]
+    chosen = new_holds[j]
+    s_land_j, s_new_j = s_land[j], s_new[j]
+
+    # 3. Waypoints of the moving limbs (lift-off from the old hold, approach to the new one).
+    knots = [q_cur]
+    knot_f, knot_t = [np.zeros_like(dest_forces)], [np.zeros_like(dest_torques)]
+    first_stance = s_lift if old else s_support
+    waypoints = []
+    if prim.lift_m is not None and old:
+        goal = stance_of({k: offset(h, prim.lift_m) for k, h in old_holds.items()})  # type: ignore[arg-type]
+        waypoints.append((goal, q_cur))
+    if prim.via_m is not None:
+        goal = stance_of({k: offset(h, prim.via_m) for k, h in chosen.items()})  # type: ignore[arg-type]
+        waypoints.append((goal, q_cur))
+    goal = stance_of({k: offset(h, prim.approach_m) for k, h in chosen.items()})  # type: ignore[arg-type]
+    waypoints.append((goal, q_dest))
+    for goal, q_ref in waypoints:
+        q_init = _perturb(problem, rng, q_ref, n, s)
+        resp = yield _request(
+            problem,
+            s_support,
+            s_support,
+            goal,
+            q_init,
+            np.repeat(q_ref[None], n, 0),
+            s.dest_iters,
+            "any",
+        )
+        j = _pick(resp, q_ref, adr)
+        if j is None:
+            raise _failure(ctx, model, "waypoint", resp)
+        knots.append(resp.q[j])
+        knot_f.append(resp.forces_n[j])
+        knot_t.append(resp.torques_nm[j])
+    knots.append(q_dest)
+    knot_f.append(dest_forces)
+    knot_t.append(dest_torques)
+    seg_stances = [first_stance] + [s_support] * (len(knots) - 3) + [s_land_j]
+    seg_ids = [
+        add(st, name)
+        for st, name in zip(
+            seg_stances, ["lift"] + ["swing"] * (len(knots) - 3) + ["land"], strict=True
+        )
+    ]
+
+    # 4. Paths between the knots.
+    path = yield from interpolate(problem.lane, knots, seg_stances, adr, s, knot_f, knot_t)
+    if path.failed is not None:
+        seg_name = ["lift"] + ["swing"] * (len(knots) - 3) + ["land"]
+        where = seg_name[path.failed_segment] if path.failed_segment >= 0 else "too long"
+        raise _failure(ctx, model, f"path ({where})", path.failed)
+    dest_id = add(s_new_j, "hold")
+    piece = _Piece(
+        q=[*path.q[1:-1], q_dest],
+        stance=[seg_ids[k] for k in path.segment[1:-1]] + [dest_id],
+        forces=[*path.forces[1:-1], dest_forces],
+        torques=[*path.torques[1:-1], dest_torques],
+    )
+    new_cur: dict[Limb, HoldSpec] = {**support_specs, **new_specs[j_dest]}
+    return q_dest, new_cur, piece
+
+
+def plan_problem(
+    problem: Problem, ctx: CheckContext, settings: PlannerSettings, mode: str = "batched"
+) -> Generator[Request, Response, Plan]:
+    """Plan one problem (module docstring); yields requests, returns the :class:`Plan`."""
+    t0 = time.perf_counter()
+    rng = problem_rng(problem, settings.seed)
+    n_steps = len(problem.steps)
+    best: tuple[int, list[_Piece], list[Stance], list[str], _Failure | None] | None = None
+    attempts = 0
+    mu = problem.ladder.friction
+    start = stance_of(_holds(problem, problem.start_holds, mu))  # type: ignore[arg-type]
+    while attempts < settings.max_attempts:
+        attempts += 1
+        q_cur, cur = problem.q_start, dict(problem.start_holds)
+        stances, names = [start], ["start"]
+        pieces: list[_Piece] = []
+        failure = None
+        for i in range(n_steps):
+            if time.perf_counter() - t0 > settings.time_limit_s:
+                failure = _Failure("cutoff", Counter(), "time limit")
+                break
+            try:
+                q_cur, cur, piece = yield from _primitive(
+                    problem, ctx, i, q_cur, cur, rng, settings, stances, names
+                )
+            except _Failure as f:
+                failure = f
+                break
+            pieces.append(piece)
+        if best is None or len(pieces) > best[0]:
+            best = (len(pieces), pieces, stances, names, failure)
+        if failure is None or time.perf_counter() - t0 > settings.time_limit_s:
+            break
+    assert best is not None
+    n_done, pieces, stances, names, failure = best
+    return _assemble(
+        problem,
+        settings,
+        mode,
+        n_done,
+        pieces,
+        stances,
+        names,
+        failure,
+        attempts,
+        time.perf_counter() - t0,
+    )
+
+
+def _assemble(
+    problem: Problem,
+    s: PlannerSettings,
+    mode: str,
+    n_done: int,
+    pieces: Sequence[_Piece],
+    stances: list[Stance],
+    names: list[str],
+    failure: _Failure | None,
+    attempts: int,
+    wall_s: float,
+) -> Plan:
+    model = problem.model
+    adr = _body_adr(model)
+    q = [problem.q_start]
+    stance_id, prim_id = [0], [-1]
+    n_act = len(BODY_JOINTS)
+    forces, torques = [np.zeros((len(LIMBS) * 4, 3))], [np.zeros(n_act)]
+    statuses = []
+    for i, step in enumerate(problem.steps):
+        if i < n_done:
+            p = pieces[i]
+            q += p.q
+            stance_id += p.stance
+            prim_id += [i] * len(p.q)
+            forces += p.forces
+            torques += p.torques
+            statuses.append(
+                PrimitiveStatus(step.primitive.name, step.cycle, "planned", n_configs=len(p.q))
+            )
+        elif i == n_done and failure is not None:
+            statuses.append(
+                PrimitiveStatus(
+                    step.primitive.name,
+                    step.cycle,
+                    "failed",
+                    failure.stage,
+                    failure.blocking,
+                    dict(failure.reasons),
+                )
+            )
+        else:
+            statuses.append(PrimitiveStatus(step.primitive.name, step.cycle, "not_reached"))
+    qs = np.stack(q)
+    dq = np.abs(np.diff(qs[:, adr], axis=0)).max(axis=1) if len(q) > 1 else np.zeros(0)
+    t_s = np.concatenate([[0.0], np.cumsum(np.maximum(dq / s.speed_rad_s, 0.02))])
+    return Plan(
+        ladder=asdict(problem.ladder),
+        variant=asdict(problem.variant),
+        seed=s.seed,
+        mode=mode,
+        primitives=statuses,
+        qpos=qs,
+        t_s=t_s,
+        stance_id=np.asarray(stance_id, dtype=np.int32),
+        primitive_id=np.asarray(prim_id, dtype=np.int32),
+        forces_n=np.stack(forces),
+        torques_nm=np.stack(torques),
+        stances=stack_stances(stances),
+        stance_names=names,
+        timings={"wall_s": wall_s},
+        attempts=attempts,
+    )

@@ -1,0 +1,348 @@
+"""The planner's batched evaluator: IK onto a stance, retraction and the feasibility check for
+many samples of many (ladder, variant) problems in one call.
+
+A :class:`Request` is k samples, each naming its problem's lane of a stacked model, the stance
+the IK meets, up to two stances the result must be feasible at (a stance change needs both), a
+soft goal, an initial and a prior configuration. :meth:`Engine.evaluate` runs them through three
+jitted, fixed-batch functions (IK, retraction, check), padding the last chunk, so that the number
+of compiled programs does not depend on the requests. Samples that fail only by collision go
+through the retraction (IK with the penetration residual) and are checked again, as the paper's
+Algorithm 1 does.
+
+Runners (:func:`run_batched`, :func:`run_sequential`) drive planner coroutines (generators that
+yield requests and receive responses): ``batched`` merges the requests of every live problem into
+one evaluation per round; ``sequential`` evaluates one sample at a time and stops a request early
+as soon as its outcome is decided (the first feasible sample of an ``"any"`` request, the first
+infeasible one of an ``"all"`` request), as the paper's planner ran.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Generator, Sequence
+from dataclasses import dataclass
+from typing import Literal, NamedTuple
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+from mujoco import mjx
+
+from ladderjax.feasibility.check import CheckContext, Reason, check
+from ladderjax.feasibility.holds import Stance
+from ladderjax.planner.ik import IKContext, IKWeights, solve_ik
+from ladderjax.variants.stack import StackedModel
+
+RequestMode = Literal["any", "all"]
+NOT_EVALUATED = -1
+DEFAULT_WEIGHTS = IKWeights()
+# Retraction: the penetration of environment and self pairs, 3x a contact residual's weight.
+RETRACT_WEIGHTS = IKWeights(collision=3.0, collision_self=True)
+
+
+class Request(NamedTuple):
+    """k samples to evaluate (numpy, leading axis k).
+
+    Attributes:
+        lane: (k,) lane of the stacked model (the problem's ladder and variant).
+        stance: Stance (k, ...) the IK meets; the result must be feasible at it.
+        also: Stance (k, ...) a second stance the result must be feasible at.
+        goal: Stance (k, ...) soft goal of the moving limbs (inactive: none).
+        q_init: (k, nq) IK start.
+        q_prior: (k, nq) posture prior.
+        iters: IK iterations (0: check ``q_init`` as it is).
+        mode: ``"any"``: the caller needs one feasible sample; ``"all"``: every one.
+        retract: Retract samples that fail only by collision.
+    """
+
+    lane: np.ndarray
+    stance: Stance
+    also: Stance
+    goal: Stance
+    q_init: np.ndarray
+    q_prior: np.ndarray
+    iters: int
+    mode: RequestMode
+    retract: bool = True
+
+
+class Response(NamedTuple):
+    """Results of a request (numpy, leading axis k).
+
+    Attributes:
+        q: (k, nq) configurations.
+        feasible: (k,) feasible at both stances.
+        reason: (k,) :class:`Reason` of the first failure (``stance`` first), ``NOT_EVALUATED``
+            for samples a sequential runner skipped.
+        worst: (k,) index of the worst element of the failing constraint (pair or joint).
+        margin: (k,) stability margin at ``stance``.
+        forces_n: (k, 16, 3) contact forces at ``stance``.
+        torques_nm: (k, n_act) joint torques at ``stance``.
+        evaluated: (k,) bool.
+    """
+
+    q: np.ndarray
+    feasible: np.ndarray
+    reason: np.ndarray
+    worst: np.ndarray
+    margin: np.ndarray
+    forces_n: np.ndarray
+    torques_nm: np.ndarray
+    evaluated: np.ndarray
+
+
+def _gather(stacked: StackedModel, lane: jax.Array) -> mjx.Model:
+    return jax.tree_util.tree_map(
+        lambda x, a: x if a is None else x[lane], stacked.model, stacked.in_axes
+    )
+
+
+def _worst(f) -> jax.Array:
+    return jnp.select(
+        [
+            f.reason == Reason.JOINT_LIMIT,
+            f.reason == Reason.ENV_COLLISION,
+            f.reason == Reason.SELF_COLLISION,
+        ],
+        [f.limits.worst, f.env_collision.worst, f.self_collision.worst],
+        -1,
+    ).astype(jnp.int32)
+
+
+@dataclass(eq=False)
+class Engine:
+    """Jitted, fixed-batch evaluation over a stacked model of problems.
+
+    Attributes:
+        stacked: The problems' models, one lane each (same structure).
+        ctx: Feasibility context of the structure.
+        ictx: IK context of the structure.
+        batch: Samples per compiled call (requests are chunked and padded to it).
+        weights: IK weights; ``retract_weights`` those of the retraction.
+        retract_iters: Iterations of the retraction.
+    """
+
+    stacked: StackedModel
+    ctx: CheckContext
+    ictx: IKContext
+    batch: int = 64
+    weights: IKWeights = DEFAULT_WEIGHTS
+    retract_weights: IKWeights = RETRACT_WEIGHTS
+    retract_iters: int = 12
+
+    def __post_init__(self) -> None:
+        stacked, ctx, ictx = self.stacked, self.ctx, self.ictx
+        axes = stacked.in_axes
+        w, wr = self.weights, self.retract_weights
+
+        def ik_one(m, st, goal, q0, qp, iters):
+            return solve_ik(ictx, m, st, goal, q0, qp, w, iters)
+
+        def retract_one(m, st, goal, q0, qp):
+            return solve_ik(ictx, m, st, goal, q0, qp, wr, self.retract_iters)
+
+        def check_one(m, st, q):
+            f = check(ctx, m, st, q)
+            return (
+                f.feasible,
+                f.reason,
+                _worst(f),
+                f.stability_margin,
+                f.equilibrium.forces_n,
+                f.equilibrium.joint_torque_nm,
+            )
+
+        def batched(fn, n_static=0):
+            def run(lane, *args):
+                m = _gather(stacked, lane)
+                in_axes = (axes, *([0] * (len(args) - n_static)), *([None] * n_static))
+                return jax.vmap(fn, in_axes=in_axes)(m, *args)
+
+            return jax.jit(run)
+
+        self._ik = batched(ik_one, n_static=1)
+        self._retract = batched(retract_one)
+        self._check = batched(check_one)
+        self.calls = 0
+        self.samples = 0
+        self.seconds = 0.0
+
+    def _chunks(self, fn: Callable, k: int, *arrays, static: Sequence = ()) -> list[np.ndarray]:
+        """Run ``fn`` over ``k`` rows in padded chunks of ``self.batch``; numpy results."""
+        outs: list[list[np.ndarray]] = []
+        for s in range(0, k, self.batch):
+            idx = np.arange(s, min(s + self.batch, k))
+            pad = np.concatenate([idx, np.full(self.batch - idx.size, idx[0])])
+            args = [jax.tree_util.tree_map(lambda x, p=pad: np.asarray(x)[p], a) for a in arrays]
+            res = fn(*args, *static)
+            res = res if isinstance(res, tuple) else (res,)
+            outs.append([np.asarray(r)[: idx.size] for r in res])
+            self.calls += 1
+        return [np.concatenate(parts) for parts in zip(*outs, strict=True)]
+
+    def _check_both(self, lane, stance, also, q) -> tuple[np.ndarray, ...]:
+        k = lane.shape[0]
+        both_lane = np.concatenate([lane, lane])
+        both = jax.tree_util.tree_map(lambda a, b: np.concatenate([a, b]), stance, also)
+        feas, reason, worst, margin, forces, torques = self._chunks(
+            self._check, 2 * k, both_lane, both, np.concatenate([q, q])
+        )
+        first_fails = ~feas[:k]
+        ok = feas[:k] & feas[k:]
+        pick = np.where(first_fails, np.arange(k), np.arange(k) + k)
+        return (
+            ok,
+            np.where(ok, 0, reason[pick]),
+            np.where(ok, -1, worst[pick]),
+            margin[:k],
+            forces[:k].reshape(k, -1, 3),
+            torques[:k],
+        )
+
+    def evaluate(self, req: Request) -> Response:
+        """IK, retraction of collision-only failures, and the check at both stances."""
+        t0 = time.perf_counter()
+        k = req.lane.shape[0]
+        if req.iters > 0:
+            (q,) = self._chunks(
+                self._ik,
+                k,
+                req.lane,
+                req.stance,
+                req.goal,
+                req.q_init,
+                req.q_prior,
+                static=(req.iters,),
+            )
+        else:
+            q = np.asarray(req.q_init)
+        res = list(self._check_both(req.lane, req.stance, req.also, q))
+        collided = np.isin(res[1], [Reason.ENV_COLLISION, Reason.SELF_COLLISION])
+        if req.retract and req.iters > 0 and collided.any():
+            idx = np.flatnonzero(collided)
+            sub = lambda x: jax.tree_util.tree_map(lambda a: np.asarray(a)[idx], x)  # noqa: E731
+            (q_r,) = self._chunks(
+                self._retract,
+                idx.size,
+                req.lane[idx],
+                sub(req.stance),
+                sub(req.goal),
+                q[idx],
+                req.q_prior[idx],
+            )
+            res_r = self._check_both(req.lane[idx], sub(req.stance), sub(req.also), q_r)
+            q = np.array(q)
+            q[idx] = q_r
+            for field, values in zip(res, res_r, strict=True):
+                field[idx] = values
+        self.samples += k
+        self.seconds += time.perf_counter() - t0
+        return Response(q, *res, evaluated=np.ones(k, dtype=bool))
+
+
+Planner = Generator[Request, Response, object]
+
+
+def _take(req: Request, i: int) -> Request:
+    one = lambda x: jax.tree_util.tree_map(lambda a: np.asarray(a)[i : i + 1], x)  # noqa: E731
+    return req._replace(
+        lane=req.lane[i : i + 1],
+        stance=one(req.stance),
+        also=one(req.also),
+        goal=one(req.goal),
+        q_init=req.q_init[i : i + 1],
+        q_prior=req.q_prior[i : i + 1],
+    )
+
+
+def _empty(req: Request, nq: int, n_act: int) -> Response:
+    k = req.lane.shape[0]
+    return Response(
+        q=np.array(req.q_init, dtype=float),
+        feasible=np.zeros(k, dtype=bool),
+        reason=np.full(k, NOT_EVALUATED),
+        worst=np.full(k, -1),
+        margin=np.full(k, -np.inf),
+        forces_n=np.zeros((k, 16, 3)),
+        torques_nm=np.zeros((k, n_act)),
+        evaluated=np.zeros(k, dtype=bool),
+    )
+
+
+def evaluate_sequential(engine: Engine, req: Request) -> Response:
+    """One sample at a time, stopping once the request's outcome is decided."""
+    out = _empty(req, req.q_init.shape[1], engine.ctx.act_dof.size)
+    for i in range(req.lane.shape[0]):
+        r = engine.evaluate(_take(req, i))
+        for field, value in zip(out, r, strict=True):
+            field[i] = value[0]
+        if (req.mode == "any" and r.feasible[0]) or (req.mode == "all" and not r.feasible[0]):
+            break
+    return out
+
+
+def run_batched(engine: Engine, planners: Sequence[Planner]) -> list[object]:
+    """Drive planners in lockstep: each round, one evaluation of every live planner's request.
+
+    Returns:
+        Each planner's return value (its ``StopIteration`` value).
+    """
+    results: list[object] = [None] * len(planners)
+    pending: dict[int, Request] = {}
+    for i, p in enumerate(planners):
+        try:
+            pending[i] = next(p)
+        except StopIteration as stop:
+            results[i] = stop.value
+    while pending:
+        ids = list(pending)
+        reqs = [pending[i] for i in ids]
+        # Requests of different iteration counts or flags are evaluated apart.
+        groups: dict[tuple, list[int]] = {}
+        for j, r in enumerate(reqs):
+            groups.setdefault((r.iters, r.retract), []).append(j)
+        responses: list[Response | None] = [None] * len(reqs)
+        for members in groups.values():
+            merged = _concat([reqs[j] for j in members])
+            resp = engine.evaluate(merged)
+            s = 0
+            for j in members:
+                k = reqs[j].lane.shape[0]
+                responses[j] = Response(*(np.asarray(f)[s : s + k] for f in resp))
+                s += k
+        for i, resp in zip(ids, responses, strict=True):
+            assert resp is not None
+            try:
+                pending[i] = planners[i].send(resp)
+            except StopIteration as stop:
+                results[i] = stop.value
+                del pending[i]
+    return results
+
+
+def run_sequential(engine: Engine, planners: Sequence[Planner]) -> list[object]:
+    """Drive planners one after another, one sample at a time."""
+    results: list[object] = []
+    for p in planners:
+        try:
+            req = next(p)
+            while True:
+                req = p.send(evaluate_sequential(engine, req))
+        except StopIteration as stop:
+            results.append(stop.value)
+    return results
+
+
+def _concat(reqs: list[Request]) -> Request:
+    if len(reqs) == 1:
+        return reqs[0]
+    cat = lambda *xs: jax.tree_util.tree_map(lambda *a: np.concatenate(a), *xs)  # noqa: E731
+    first = reqs[0]
+    return first._replace(
+        lane=np.concatenate([r.lane for r in reqs]),
+        stance=cat(*[r.stance for r in reqs]),
+        also=cat(*[r.also for r in reqs]),
+        goal=cat(*[r.goal for r in reqs]),
+        q_init=np.concatenate([r.q_init for r in reqs]),
+        q_prior=np.concatenate([r.q_prior for r in reqs]),
+    )

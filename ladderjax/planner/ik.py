@@ -1,0 +1,322 @@
+"""Batched inverse kinematics in JAX: damped least squares (Levenberg-Marquardt) onto a stance.
+
+``solve_ik(ictx, m, stance, goal, q_init, q_prior, weights, ...)`` moves ONE configuration so that
+the stance's robot points meet their world points and its pinned link axes align (hard
+residuals), the ``goal`` stance's points and axes are approached (soft residuals: the moving
+limb's waypoint), and the body joints stay near ``q_prior`` (posture regularization). Joint limits
+of the model's variant are enforced by projection after every step (projected LM). With a
+collision weight, the squared penetration of every checked geom pair (environment and self,
+except the pairs the stance intends) enters as one more residual, ``sqrt(sum relu(c - d)^2)``,
+whose gradient comes from JAX autodiff through kinematics and the exact signed distances: the
+retraction step of the paper's Algorithm 1 (like Iterative Constraint Enforcement).
+
+The unknowns are the floating base (6 dofs: world linear, body-frame angular, as MuJoCo's free
+joint velocity) and the 27 body joints; the fingers keep their values. Pure and written for one
+sample; batch with ``jax.vmap`` at the edge.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import jax
+import jax.numpy as jnp
+import mujoco
+import numpy as np
+from mujoco import mjx
+
+from ladderjax.feasibility.check import CheckContext, intended_pairs
+from ladderjax.feasibility.distance import box_box_sat
+from ladderjax.feasibility.holds import MAX_CONTACTS, Stance
+from ladderjax.feasibility.pairs import pair_distances, subtree_bodies
+from ladderjax.robot.names import BODY_JOINTS, ROOT_JOINT
+
+N_ROOT_DOF = 6
+
+
+@dataclass(frozen=True, eq=False)
+class IKContext:
+    """Static indices of one model structure (numpy; closed over by jitted code).
+
+    Attributes:
+        dof: (n_x,) the dofs the IK moves: the root's 6, then the body joints' (``BODY_JOINTS``).
+        root_qpos_adr: () qpos address of the root's position (quaternion follows at +3).
+        body_qpos_adr: (27,) qpos addresses of the body joints.
+        body_jnt: (27,) their joint ids (for the variant's ranges).
+        robot_bodies: (n_b,) bodies of the robot (the subtree of body 1), for the CoM.
+        check: The feasibility check's context (pair lists for the collision residual).
+    """
+
+    dof: np.ndarray
+    root_qpos_adr: int
+    body_qpos_adr: np.ndarray
+    body_jnt: np.ndarray
+    robot_bodies: np.ndarray
+    check: CheckContext
+
+
+def make_ik_context(model: mujoco.MjModel, check: CheckContext) -> IKContext:
+    """IK indices of a compiled scene."""
+    root = model.joint(ROOT_JOINT)
+    root_dof = int(root.dofadr[0])
+    body_jnt = np.array([model.joint(j).id for j in BODY_JOINTS], dtype=np.int32)
+    dof = np.concatenate(
+        [np.arange(root_dof, root_dof + N_ROOT_DOF), model.jnt_dofadr[body_jnt]]
+    ).astype(np.int32)
+    return IKContext(
+        dof=dof,
+        root_qpos_adr=int(root.qposadr[0]),
+        body_qpos_adr=model.jnt_qposadr[body_jnt].astype(np.int32),
+        body_jnt=body_jnt,
+        robot_bodies=np.array(sorted(subtree_bodies(model, 1)), dtype=np.int32),
+        check=check,
+    )
+
+
+class IKWeights(NamedTuple):
+    """Residual weights (per metre for points, per unit for axes, per radian for joints).
+
+    Attributes:
+        contact: Hard contact points and axes of the stance.
+        goal: Soft goal points and axes (the moving limb's waypoint).
+        posture: Body joints toward the prior.
+        root: Root position (per m) and orientation (per rad) toward the prior.
+        com: Horizontal centre of mass toward the prior's (per m): keeps the seed's balance.
+        collision: Penetration residual (0: plain IK, no collision term).
+        collision_self: Include the self pairs in the penetration residual.
+        clearance_m: Distance the collision residual pushes pairs apart to.
+        damping: LM damping added to the normal equations' diagonal.
+        max_step: Largest step (2-norm over the IK's unknowns) per iteration.
+    """
+
+    contact: float = 1.0
+    goal: float = 0.3
+    posture: float = 0.003
+    root: float = 0.003
+    com: float = 0.05
+    collision: float = 0.0
+    collision_self: bool = False
+    clearance_m: float = 0.004
+    damping: float = 1e-4
+    max_step: float = 0.25
+
+
+def _quat_mul(a: jax.Array, b: jax.Array) -> jax.Array:
+    w1, x1, y1, z1 = a
+    w2, x2, y2, z2 = b
+    return jnp.array(
+        [
+            w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
+            w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+            w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
+            w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
+        ]
+    )
+
+
+def _quat_exp(omega: jax.Array) -> jax.Array:
+    """Unit quaternion of the rotation vector ``omega`` (safe at 0)."""
+    angle = jnp.sqrt(jnp.sum(omega**2) + 1e-30)
+    half = 0.5 * angle
+    return jnp.concatenate([jnp.cos(half)[None], jnp.sin(half) / angle * omega])
+
+
+def _quat_log(q: jax.Array) -> jax.Array:
+    """Rotation vector of a unit quaternion (shortest: w >= 0)."""
+    q = jnp.where(q[0] < 0, -q, q)
+    v = q[1:]
+    s = jnp.sqrt(jnp.sum(v**2) + 1e-30)
+    return 2.0 * jnp.arctan2(s, q[0]) / s * v
+
+
+def integrate(ictx: IKContext, qpos: jax.Array, dx: jax.Array) -> jax.Array:
+    """Move ``qpos`` by the step ``dx`` (n_x,) over the IK's unknowns (root: world linear,
+    body-frame angular, as MuJoCo's ``mj_integratePos``)."""
+    a = ictx.root_qpos_adr
+    pos = qpos[a : a + 3] + dx[:3]
+    quat = _quat_mul(qpos[a + 3 : a + 7], _quat_exp(dx[3:6]))
+    quat = quat / jnp.linalg.norm(quat)
+    q = qpos.at[a : a + 3].set(pos).at[a + 3 : a + 7].set(quat)
+    return q.at[ictx.body_qpos_adr].add(dx[N_ROOT_DOF:])
+
+
+def clamp_to_limits(
+    ictx: IKContext, m: mjx.Model, qpos: jax.Array, inset_rad: float = 1e-3
+) -> jax.Array:
+    """Project the body joints into the variant's ranges (``inset_rad`` inside them)."""
+    rng = m.jnt_range[ictx.body_jnt]
+    q = qpos[ictx.body_qpos_adr]
+    return qpos.at[ictx.body_qpos_adr].set(
+        jnp.clip(q, rng[:, 0] + inset_rad, rng[:, 1] - inset_rad)
+    )
+
+
+def _stance_residual(
+    m: mjx.Model, d: mjx.Data, stance: Stance, dof: np.ndarray, weight: float
+) -> tuple[jax.Array, jax.Array]:
+    """Weighted residuals (points then axes) and their Jacobians over ``dof``."""
+    body = stance.body_id  # (4,)
+    xpos, xmat = d.xpos[body], d.xmat[body]  # (4, 3), (4, 3, 3)
+    pts = xpos[:, None, :] + jnp.einsum("lij,lkj->lki", xmat, stance.point_local_m)  # (4, K, 3)
+    live = (stance.contact_mask & stance.active[:, None]).astype(pts.dtype)
+    r_pts = (pts - stance.point_world_m) * live[..., None] * weight
+
+    def jac_point(b: jax.Array, p: jax.Array) -> tuple[jax.Array, jax.Array]:
+        jacp, jacr = mjx.jac(m, d, p, b)
+        return jacp[dof], jacr[dof]  # (n_x, 3)
+
+    bodies = jnp.repeat(body, MAX_CONTACTS)
+    jp, jr = jax.vmap(jac_point)(bodies, pts.reshape(-1, 3))  # (4K, n_x, 3)
+    j_pts = jp * (live.reshape(-1) * weight)[:, None, None]
+
+    axes = jnp.einsum("lij,laj->lai", xmat, stance.axis_local)  # (4, A, 3)
+    alive = (stance.axis_mask & stance.active[:, None]).astype(pts.dtype)
+    r_ax = (axes - stance.axis_world) * alive[..., None] * weight
+    jr_limb = jr.reshape(4, MAX_CONTACTS, -1, 3)[:, 0]  # (4, n_x, 3): same body per limb
+    # d(R a)/dx_j = w_j x (R a), w_j the dof's world angular velocity column.
+    j_ax = jnp.cross(jr_limb[:, None, :, :], axes[:, :, None, :])  # (4, A, n_x, 3)
+    j_ax = j_ax * (alive * weight)[..., None, None]
+    r = jnp.concatenate([r_pts.reshape(-1), r_ax.reshape(-1)])
+    jac = jnp.concatenate(
+        [
+            jnp.transpose(j_pts, (0, 2, 1)).reshape(-1, dof.size),
+            jnp.transpose(j_ax, (0, 1, 3, 2)).reshape(-1, dof.size),
+        ]
+    )
+    return r, jac
+
+
+def penetration(
+    ictx: IKContext,
+    m: mjx.Model,
+    stance: Stance,
+    qpos: jax.Array,
+    clearance_m: float,
+    with_self: bool = False,
+) -> jax.Array:
+    """``sum relu(clearance - d)^2`` over the checked environment pairs (intended pairs of
+    ``stance`` skipped) and, with ``with_self``, the self pairs (4x the cost: the retraction
+    leaves them out by default, self collisions are rare near the seeds)."""
+    d = mjx.kinematics(m, mjx.make_data(m).replace(qpos=qpos))
+    ctx = ictx.check
+    env = pair_distances(m, d.geom_xpos, d.geom_xmat, ctx.env_pairs)
+    env = jnp.where(intended_pairs(ctx, stance), jnp.inf, env)
+    pen = jnp.maximum(clearance_m - env, 0.0)
+    if with_self:
+        box = int(mujoco.mjtGeom.mjGEOM_BOX)
+        fast = {(box, box): box_box_sat}
+        selfd = pair_distances(m, d.geom_xpos, d.geom_xmat, ctx.self_pairs, fast)
+        pen = jnp.concatenate([pen, jnp.maximum(clearance_m - selfd, 0.0)])
+    return jnp.sum(pen**2)
+
+
+def _posture_residual(
+    ictx: IKContext, qpos: jax.Array, q_prior: jax.Array, w: IKWeights
+) -> tuple[jax.Array, jax.Array]:
+    a = ictx.root_qpos_adr
+    r_body = (qpos[ictx.body_qpos_adr] - q_prior[ictx.body_qpos_adr]) * w.posture
+    r_pos = (qpos[a : a + 3] - q_prior[a : a + 3]) * w.root
+    rel = _quat_mul(
+        q_prior[a + 3 : a + 7] * jnp.array([1.0, -1.0, -1.0, -1.0]), qpos[a + 3 : a + 7]
+    )
+    r_rot = _quat_log(rel) * w.root
+    r = jnp.concatenate([r_pos, r_rot, r_body])
+    n_x = ictx.dof.size
+    jac = jnp.eye(n_x) * jnp.concatenate(
+        [jnp.full(N_ROOT_DOF, w.root), jnp.full(n_x - N_ROOT_DOF, w.posture)]
+    )
+    return r, jac
+
+
+def robot_com(m: mjx.Model, d: mjx.Data) -> jax.Array:
+    """Centre of mass of the robot (the subtree of body 1) after ``com_pos``."""
+    return d.subtree_com[1]
+
+
+def _com_residual(
+    ictx: IKContext, m: mjx.Model, d: mjx.Data, com_prior_m: jax.Array, weight: float
+) -> tuple[jax.Array, jax.Array]:
+    """Horizontal CoM residual and its Jacobian (mass-weighted body-COM Jacobians)."""
+    bodies = ictx.robot_bodies
+    jp = jax.vmap(lambda b: mjx.jac(m, d, d.xipos[b], b)[0][ictx.dof])(bodies)  # (nb, n_x, 3)
+    mass = m.body_mass[bodies]
+    jac = jnp.einsum("b,bxk->kx", mass, jp) / jnp.sum(mass)  # (3, n_x)
+    r = (robot_com(m, d) - com_prior_m)[:2] * weight
+    return r, jac[:2] * weight
+
+
+def ik_step(
+    ictx: IKContext,
+    m: mjx.Model,
+    stance: Stance,
+    goal: Stance,
+    qpos: jax.Array,
+    q_prior: jax.Array,
+    com_prior_m: jax.Array,
+    w: IKWeights,
+) -> jax.Array:
+    """One projected LM step."""
+    d = mjx.kinematics(m, mjx.make_data(m).replace(qpos=qpos))
+    d = mjx.com_pos(m, d)
+    r1, j1 = _stance_residual(m, d, stance, ictx.dof, w.contact)
+    r2, j2 = _stance_residual(m, d, goal, ictx.dof, w.goal)
+    r3, j3 = _posture_residual(ictx, qpos, q_prior, w)
+    r4, j4 = _com_residual(ictx, m, d, com_prior_m, w.com)
+    r = jnp.concatenate([r1, r2, r3, r4])
+    jac = jnp.concatenate([j1, j2, j3, j4])
+    hess = jac.T @ jac
+    grad = jac.T @ r
+    if w.collision > 0.0:
+        # One residual sqrt(P) with gradient dP/dx / (2 sqrt(P)): Gauss-Newton adds
+        # g g^T / (4P) to the normal equations and g / 2 to the gradient.
+        def pen_fn(dx: jax.Array) -> jax.Array:
+            q = integrate(ictx, qpos, dx)
+            return penetration(ictx, m, stance, q, w.clearance_m, w.collision_self)
+
+        pen, g = jax.value_and_grad(pen_fn)(jnp.zeros(ictx.dof.size, qpos.dtype))
+        wc = w.collision**2
+        hess = hess + wc * jnp.outer(g, g) / (4.0 * pen + 1e-12)
+        grad = grad + wc * 0.5 * g
+    n_x = ictx.dof.size
+    dx = -jnp.linalg.solve(hess + w.damping * jnp.eye(n_x), grad)
+    norm = jnp.linalg.norm(dx)
+    dx = dx * jnp.minimum(1.0, w.max_step / (norm + 1e-12))
+    dx = jnp.where(jnp.all(jnp.isfinite(dx)), dx, 0.0)
+    return clamp_to_limits(ictx, m, integrate(ictx, qpos, dx))
+
+
+def solve_ik(
+    ictx: IKContext,
+    m: mjx.Model,
+    stance: Stance,
+    goal: Stance,
+    q_init: jax.Array,
+    q_prior: jax.Array,
+    weights: IKWeights,
+    n_iters: int,
+) -> jax.Array:
+    """``n_iters`` projected LM steps from ``q_init`` (see the module docstring).
+
+    Args:
+        ictx: Static indices (:func:`make_ik_context`).
+        m: The MJX model of the variant (traced).
+        stance: Holds to meet (hard residuals).
+        goal: Holds to approach (soft; an all-inactive stance for none).
+        q_init: (nq,) start.
+        q_prior: (nq,) posture the body joints and root are drawn to.
+        weights: Residual weights (static).
+        n_iters: Iterations (static).
+
+    Returns:
+        (nq,) the configuration, within the variant's joint ranges.
+    """
+    q0 = clamp_to_limits(ictx, m, q_init)
+    d = mjx.com_pos(m, mjx.kinematics(m, mjx.make_data(m).replace(qpos=q_prior)))
+    com_prior = robot_com(m, d)
+    return jax.lax.fori_loop(
+        0,
+        n_iters,
+        lambda _, q: ik_step(ictx, m, stance, goal, q, q_prior, com_prior, weights),
+        q0,
+    )

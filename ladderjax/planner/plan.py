@@ -1,0 +1,164 @@
+"""Plans: the planner's output, saved as ``.npz`` (arrays) + ``.json`` (summary), reloadable.
+
+A plan holds every configuration of its paths in order (``qpos``), the time of each
+(``t_s``), the stance each is feasible at (``stance_id`` into ``stances``), the primitive it
+belongs to, and the contact forces and joint torques that hold it (from the equilibrium LP).
+``primitives`` says per primitive instance whether it was planned, and for the first failure
+which constraint blocked it most. A partial plan (not every primitive planned) keeps the
+longest sequence the planner found.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+
+from ladderjax.feasibility.holds import Stance
+
+PrimitiveState = Literal["planned", "failed", "not_reached"]
+
+
+@dataclass(frozen=True)
+class PrimitiveStatus:
+    """Outcome of one primitive instance.
+
+    Attributes:
+        name: Primitive name (``placeHands`` ...).
+        cycle: Climbing cycle (0 for the mount and the first cycle).
+        state: ``planned``, ``failed`` (the best attempt stopped here) or ``not_reached``.
+        stage: Where it failed: ``lift`` (cannot release the limb), ``destination``,
+            ``waypoint``, ``path``; empty when planned.
+        blocking: The constraint that rejected most samples at that stage, with its element
+            (e.g. ``env_collision: Body_RKP_shin0 / ladder_rung2``), empty when planned.
+        reasons: Count of rejected samples per constraint at that stage.
+        n_configs: Configurations on its paths.
+    """
+
+    name: str
+    cycle: int
+    state: PrimitiveState
+    stage: str = ""
+    blocking: str = ""
+    reasons: dict[str, int] = field(default_factory=dict)
+    n_configs: int = 0
+
+
+@dataclass
+class Plan:
+    """A (possibly partial) climbing plan of one (ladder, variant) problem.
+
+    Attributes:
+        ladder: The ladder spec as a dict; ``variant`` the hardware variant as a dict.
+        seed: The planner's seed; ``mode`` ``batched`` or ``sequential``.
+        primitives: Status per primitive instance, in order.
+        qpos: (T, nq) configurations along the plan.
+        t_s: (T,) time of each configuration (retimed at a joint speed limit).
+        stance_id: (T,) index into ``stances`` of the stance each is feasible at.
+        primitive_id: (T,) index into ``primitives`` (-1 for the start).
+        forces_n: (T, 16, 3) contact forces (4 limbs x 4 contact slots).
+        torques_nm: (T, 27) body joint torques.
+        stances: Stance with a leading axis (S, 4, ...).
+        stance_names: (S,) labels of the stances.
+        timings: Wall time (s) per part and in total; ``attempts`` restarts used.
+    """
+
+    ladder: dict
+    variant: dict
+    seed: int
+    mode: str
+    primitives: list[PrimitiveStatus]
+    qpos: np.ndarray
+    t_s: np.ndarray
+    stance_id: np.ndarray
+    primitive_id: np.ndarray
+    forces_n: np.ndarray
+    torques_nm: np.ndarray
+    stances: Stance
+    stance_names: list[str]
+    timings: dict[str, float]
+    attempts: int
+
+    @property
+    def n_planned(self) -> int:
+        """Primitive instances planned in sequence from the start."""
+        n = 0
+        for p in self.primitives:
+            if p.state != "planned":
+                break
+            n += 1
+        return n
+
+    @property
+    def mounted(self) -> bool:
+        """The first 3 primitives (the mount) are planned."""
+        return self.n_planned >= 3
+
+    @property
+    def fully_solved(self) -> bool:
+        """All 7 primitives are planned."""
+        return self.n_planned >= 7
+
+    def first_failure(self) -> PrimitiveStatus | None:
+        """The failed primitive instance, if any."""
+        return next((p for p in self.primitives if p.state == "failed"), None)
+
+    def summary(self) -> dict:
+        """The JSON summary (no arrays)."""
+        fail = self.first_failure()
+        return {
+            "ladder": self.ladder,
+            "variant": self.variant,
+            "seed": self.seed,
+            "mode": self.mode,
+            "n_planned": self.n_planned,
+            "mounted": self.mounted,
+            "fully_solved": self.fully_solved,
+            "blocking": fail.blocking if fail else "",
+            "attempts": self.attempts,
+            "n_configs": int(self.qpos.shape[0]),
+            "duration_s": float(self.t_s[-1]) if self.t_s.size else 0.0,
+            "timings": self.timings,
+            "primitives": [asdict(p) for p in self.primitives],
+            "stance_names": self.stance_names,
+        }
+
+
+_ARRAYS = ("qpos", "t_s", "stance_id", "primitive_id", "forces_n", "torques_nm")
+
+
+def save_plan(plan: Plan, path: Path | str) -> tuple[Path, Path]:
+    """Write ``path.npz`` and ``path.json``; returns both paths."""
+    base = Path(path)
+    base.parent.mkdir(parents=True, exist_ok=True)
+    npz, js = base.with_suffix(".npz"), base.with_suffix(".json")
+    arrays = {name: getattr(plan, name) for name in _ARRAYS}
+    arrays |= {f"stance_{k}": np.asarray(v) for k, v in plan.stances._asdict().items()}
+    np.savez_compressed(npz, **arrays)
+    js.write_text(json.dumps(plan.summary(), indent=1) + "\n")
+    return npz, js
+
+
+def load_plan(path: Path | str) -> Plan:
+    """Read a plan written by :func:`save_plan` (either file's path, or their stem)."""
+    base = Path(path)
+    base = base.with_suffix("") if base.suffix in (".npz", ".json") else base
+    summary = json.loads(base.with_suffix(".json").read_text())
+    with np.load(base.with_suffix(".npz")) as data:
+        arrays = {name: np.array(data[name]) for name in _ARRAYS}
+        stances = Stance(*(np.array(data[f"stance_{k}"]) for k in Stance._fields))
+    return Plan(
+        ladder=summary["ladder"],
+        variant=summary["variant"],
+        seed=summary["seed"],
+        mode=summary["mode"],
+        primitives=[PrimitiveStatus(**p) for p in summary["primitives"]],
+        stances=stances,
+        stance_names=summary["stance_names"],
+        timings=summary["timings"],
+        attempts=summary["attempts"],
+        **arrays,
+    )

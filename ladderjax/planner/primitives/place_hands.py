@@ -1,0 +1,23 @@
+"""placeHands: from standing on the ground, both hands onto the mounting rung."""
+
+from ladderjax.planner.holdspec import HoldSpec
+from ladderjax.planner.primitives.base import HAND_APPROACH_M, Layout, Primitive, lateral
+
+
+def _target(lay: Layout, cycle: int) -> dict:
+    del cycle
+    return {
+        limb: HoldSpec("rung", lay.hand_rung, lateral(limb, lay))
+        for limb in ("left_hand", "right_hand")
+    }
+
+
+PLACE_HANDS = Primitive(
+    name="placeHands",
+    limbs=("left_hand", "right_hand"),
+    target=_target,
+    nominal_rad={"RHP": -0.5, "LHP": -0.5, "RKP": 0.5, "LKP": 0.5, "RSP": -1.3, "LSP": -1.3},
+    lift_m=None,
+    approach_m=HAND_APPROACH_M,
+    via_m=(-0.25, 0.0, -0.15),
+)

@@ -1,0 +1,5 @@
+"""placeLFoot: the left foot from the ground onto rung 0 (lifted straight up first)."""
+
+from ladderjax.planner.primitives.base import one_limb
+
+PLACE_LFOOT = one_limb("placeLFoot", "left_foot", lambda lay, cycle: 0, (0.0, 0.0, 0.08))

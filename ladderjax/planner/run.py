@@ -1,0 +1,179 @@
+"""Plan many (ladder, variant) problems: build their models and seeds, then run the planner in
+``batched`` mode (all problems in lockstep, every sample of a step in one call) or
+``sequential`` mode (one sample at a time, problems one after another, as the paper ran it).
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Literal
+
+import mujoco
+import numpy as np
+
+from ladderjax.batch_models import compile_grid
+from ladderjax.feasibility.check import CheckSettings, make_context
+from ladderjax.feasibility.holds import Limb
+from ladderjax.ladder.geometry import rung_points
+from ladderjax.ladder.spec import LadderSpec
+from ladderjax.planner.descent import PlannerSettings, Problem, plan_problem
+from ladderjax.planner.engine import Engine, run_batched, run_sequential
+from ladderjax.planner.holdspec import HoldSpec
+from ladderjax.planner.ik import make_ik_context
+from ladderjax.planner.plan import Plan
+from ladderjax.planner.primitives import Step, layout, sequence
+from ladderjax.planner.seeds import primitive_seeds
+from ladderjax.robot.keyframe import standing_qpos
+from ladderjax.robot.names import Side, foot_site
+from ladderjax.scene import scene_spec
+from ladderjax.variants.hardware import HardwareVariant
+
+log = logging.getLogger(__name__)
+Mode = Literal["batched", "sequential"]
+
+
+START_GAP_M = 0.14  # our choice: sole centres this far behind rung 0's front at the start
+
+
+def start_qpos(model: mujoco.MjModel, ladder: LadderSpec) -> np.ndarray:
+    """The standing keyframe moved along x so that the sole centres are ``START_GAP_M`` behind
+    rung 0's front: the robot has walked up to the ladder (walking is not planned here)."""
+    q = standing_qpos(model)
+    data = mujoco.MjData(model)
+    data.qpos[:] = q
+    mujoco.mj_kinematics(model, data)
+    sides: tuple[Side, Side] = ("L", "R")
+    sole_x = 0.5 * sum(data.site(foot_site(side, "sole")).xpos[0] for side in sides)
+    front_x = rung_points(ladder).front_m[0, 0]
+    q[0] += front_x - START_GAP_M - sole_x
+    return q
+
+
+def start_holds(model: mujoco.MjModel, q_stand: np.ndarray) -> dict[Limb, HoldSpec]:
+    """Both feet flat on the ground where the standing configuration puts them."""
+    data = mujoco.MjData(model)
+    data.qpos[:] = q_stand
+    mujoco.mj_kinematics(model, data)
+    holds: dict[Limb, HoldSpec] = {}
+    feet: tuple[tuple[Side, Limb], ...] = (("L", "left_foot"), ("R", "right_foot"))
+    for side, limb in feet:
+        site = data.site(foot_site(side, "sole"))
+        heading = site.xmat.reshape(3, 3)[:, 0]
+        holds[limb] = HoldSpec(
+            "ground",
+            x_m=float(site.xpos[0]),
+            y_m=float(site.xpos[1]),
+            yaw_rad=float(np.arctan2(heading[1], heading[0])),
+        )
+    return holds
+
+
+def stance_sequence(
+    ladder: LadderSpec, steps: Sequence[Step], start: dict[Limb, HoldSpec]
+) -> tuple[dict[Limb, HoldSpec], ...]:
+    """Every step's destination holds (seed holds of the moved limbs, the rest unchanged)."""
+    lay = layout(ladder)
+    cur = dict(start)
+    out = []
+    for step in steps:
+        cur = cur | dict(step.primitive.target(lay, step.cycle))
+        out.append(dict(cur))
+    return tuple(out)
+
+
+def check_reachable(ladder: LadderSpec, steps: Sequence[Step]) -> None:
+    """Raise ``ValueError`` if a step's seed hold is beyond the ladder's top rung."""
+    lay = layout(ladder)
+    for step in steps:
+        for limb, spec in step.primitive.target(lay, step.cycle).items():
+            if spec.kind == "rung" and spec.rung >= ladder.n_rungs:
+                raise ValueError(
+                    f"rungs: {step.primitive.name} (cycle {step.cycle}) needs rung {spec.rung} "
+                    f"for {limb}, the ladder has {ladder.n_rungs}; climb fewer rungs"
+                )
+
+
+@dataclass(frozen=True, eq=False)
+class Setup:
+    """Everything the planner needs for a set of problems (built by :func:`build_setup`)."""
+
+    problems: tuple[Problem, ...]
+    engine: Engine
+    build_s: float
+    seeds_s: float
+
+
+def build_setup(
+    ladders: Sequence[LadderSpec],
+    variants: Sequence[HardwareVariant],
+    settings: PlannerSettings,
+    batch: int = 64,
+    check_settings: CheckSettings | None = None,
+) -> Setup:
+    """Compile and stack the (variant, ladder) scenes, compute the mink seeds per ladder.
+
+    Problems are variant-major (``v * len(ladders) + l``), as :func:`compile_grid` stacks them.
+    """
+    t0 = time.perf_counter()
+    grid = compile_grid(ladders, variants)
+    ctx = make_context(grid.models[0], check_settings)
+    engine = Engine(grid.stacked, ctx, make_ik_context(grid.models[0], ctx), batch=batch)
+    build_s = time.perf_counter() - t0
+    steps = sequence(settings.rungs)
+    t1 = time.perf_counter()
+    per_ladder = []
+    for ladder in ladders:
+        check_reachable(ladder, steps)
+        stock = scene_spec(ladder).spec.compile()
+        q_stand = start_qpos(stock, ladder)
+        start = start_holds(stock, q_stand)
+        holds = stance_sequence(ladder, steps, start)
+        seeds = primitive_seeds(stock, ladder, steps, holds, q_stand)
+        per_ladder.append((start, holds, seeds, q_stand))
+    seeds_s = time.perf_counter() - t1
+    problems = []
+    for v, variant in enumerate(variants):
+        for li, ladder in enumerate(ladders):
+            start, holds, seeds, q_stand = per_ladder[li]
+            lane = v * len(ladders) + li
+            problems.append(
+                Problem(
+                    ladder, variant, lane, grid.models[lane], steps, holds, start, seeds, q_stand
+                )
+            )
+    return Setup(tuple(problems), engine, build_s, seeds_s)
+
+
+def plan_all(
+    setup: Setup,
+    settings: PlannerSettings,
+    mode: Mode = "batched",
+    progress: Callable[[str], None] | None = None,
+) -> list[Plan]:
+    """Plan every problem of ``setup``.
+
+    Args:
+        setup: Problems and engine (:func:`build_setup`).
+        settings: Planner settings (seed, samples, cutoff, rungs).
+        mode: ``"batched"`` or ``"sequential"``.
+        progress: Called with a short status line when a problem finishes.
+
+    Returns:
+        One plan per problem, in the setup's order.
+    """
+    ctx = setup.engine.ctx
+    planners = [plan_problem(p, ctx, settings, mode) for p in setup.problems]
+    run = run_batched if mode == "batched" else run_sequential
+    plans = run(setup.engine, planners)
+    out: list[Plan] = []
+    for p, plan in zip(setup.problems, plans, strict=True):
+        assert isinstance(plan, Plan)
+        out.append(plan)
+        line = f"{p.variant.name} {p.ladder.label}: {plan.n_planned}/{len(p.steps)} planned"
+        log.info(line)
+        if progress is not None:
+            progress(line)
+    return out

@@ -1,0 +1,27 @@
+"""Reports of a sweep's results table: schema, heatmaps, failure attribution, summary.
+
+Data flows one way into here (results table -> report); nothing here imports the planner.
+matplotlib (the ``notebook`` extra) is imported only when a figure is drawn.
+"""
+
+from .attribution import UNATTRIBUTED as UNATTRIBUTED
+from .attribution import AttributionBy as AttributionBy
+from .attribution import attribution_figure as attribution_figure
+from .attribution import attribution_table as attribution_table
+from .attribution import plot_attribution as plot_attribution
+from .heatmaps import HeatmapGrid as HeatmapGrid
+from .heatmaps import heatmap_figure as heatmap_figure
+from .heatmaps import heatmap_grid as heatmap_grid
+from .heatmaps import plot_heatmaps as plot_heatmaps
+from .summary import SUMMARY_COLUMNS as SUMMARY_COLUMNS
+from .summary import summary_markdown as summary_markdown
+from .summary import summary_table as summary_table
+from .summary import write_report as write_report
+from .table import BLOCKING_CONSTRAINTS as BLOCKING_CONSTRAINTS
+from .table import BLOCKING_STAGES as BLOCKING_STAGES
+from .table import PRIMITIVE_NAMES as PRIMITIVE_NAMES
+from .table import RESULT_COLUMNS as RESULT_COLUMNS
+from .table import Column as Column
+from .table import read_results as read_results
+from .table import validate_results as validate_results
+from .table import write_results as write_results

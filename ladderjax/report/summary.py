@@ -1,0 +1,242 @@
+"""Per-variant summary of a sweep, and the report folder (heatmaps, attribution, summary.md).
+
+"Fully solved" is the paper's: all 7 primitives of the mount and the first climbing cycle
+planned; "mounted": the first 3. Percentages are over the variant's runs (ladders x seeds).
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from ladderjax.report.attribution import attribution_table, plot_attribution
+from ladderjax.report.heatmaps import plot_heatmaps
+from ladderjax.report.table import (
+    VARIANT_PARAMETERS,
+    column,
+    ladder_count,
+    read_results,
+    rows_of,
+    validate_results,
+    variant_order,
+)
+
+logger = logging.getLogger(__name__)
+
+HEATMAPS_PNG = "heatmaps.png"
+ATTRIBUTION_PNG = "attribution.png"
+SUMMARY_MD = "summary.md"
+
+SUMMARY_COLUMNS: tuple[str, ...] = (
+    "variant",
+    "n_ladders",
+    "n_seeds",
+    "n_runs",
+    "n_fully_solved",
+    "fully_solved_pct",
+    "n_mounted",
+    "mounted_pct",
+    "mean_n_planned",
+    "median_plan_time_s",
+)
+
+
+def _summary(df: pd.DataFrame) -> pd.DataFrame:
+    """:func:`summary_table` of a validated table."""
+    rows = []
+    for variant in variant_order(df):
+        runs = rows_of(df, variant)
+        n_runs = len(runs)
+        n_full = int(column(runs, "fully_solved").to_numpy().sum())
+        n_mounted = int(column(runs, "mounted").to_numpy().sum())
+        times_s = column(runs, "plan_time_s").to_numpy(dtype=np.float64)
+        rows.append(
+            {
+                "variant": variant,
+                "n_ladders": ladder_count(runs),
+                "n_seeds": len(np.unique(column(runs, "seed").to_numpy())),
+                "n_runs": n_runs,
+                "n_fully_solved": n_full,
+                "fully_solved_pct": 100.0 * n_full / n_runs,
+                "n_mounted": n_mounted,
+                "mounted_pct": 100.0 * n_mounted / n_runs,
+                "mean_n_planned": float(column(runs, "n_planned").to_numpy().mean()),
+                "median_plan_time_s": float(np.nanmedian(times_s))
+                if np.isfinite(times_s).any()
+                else float("nan"),
+            }
+        )
+    return pd.DataFrame(rows, columns=list(SUMMARY_COLUMNS))
+
+
+def summary_table(df: pd.DataFrame) -> pd.DataFrame:
+    """One row per variant (table order) with the columns of :data:`SUMMARY_COLUMNS`.
+
+    Args:
+        df: Results table (validated here).
+
+    Returns:
+        ``n_ladders`` distinct ladders, ``n_seeds`` distinct seeds, ``n_runs`` rows;
+        ``n_fully_solved`` / ``n_mounted`` runs and their percentage of ``n_runs``;
+        ``mean_n_planned`` (not clipped: extra rungs count); ``median_plan_time_s`` (NaN
+        times ignored).
+
+    Raises:
+        ConfigError: Bad table.
+    """
+    return _summary(validate_results(df))
+
+
+def _markdown_table(header: Sequence[str], rows: Sequence[Sequence[object]]) -> str:
+    def cell(v: object) -> str:
+        return str(v).replace("|", "\\|")
+
+    lines = ["| " + " | ".join(map(cell, header)) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(map(cell, row)) + " |" for row in rows]
+    return "\n".join(lines)
+
+
+def _count(n: int, total: int) -> str:
+    return f"{n}/{total} ({100.0 * n / total:.1f}%)"
+
+
+def _range(values: np.ndarray, unit: str, scale: float = 1.0) -> str:
+    v = np.unique(np.round(values * scale, 6))
+    if len(v) == 1:
+        return f"{v[0]:g} {unit}"
+    return f"{v[0]:g}-{v[-1]:g} {unit} ({len(v)} values)"
+
+
+def summary_markdown(df: pd.DataFrame, images: bool = True, source: str = "") -> str:
+    """The report as markdown: summary, variants, heatmaps, failure attribution.
+
+    Args:
+        df: Results table (validated here).
+        images: Link ``heatmaps.png`` and ``attribution.png`` (beside the markdown file).
+        source: Where the results came from, named in the text (e.g. the results file).
+
+    Returns:
+        The markdown text, ending in a newline.
+
+    Raises:
+        ConfigError: Bad table.
+    """
+    df = validate_results(df)
+    summary = _summary(df)
+    n_seeds = len(np.unique(column(df, "seed").to_numpy()))
+    lines = ["# Ladder-climbing sweep report", ""]
+    origin = f"`{source}`: " if source else ""
+    lines.append(
+        f"{origin}{len(df)} runs; {len(summary)} variants; ladders: incline "
+        f"{_range(df['incline_deg'].to_numpy(), 'deg')}, rung spacing "
+        f"{_range(df['rung_spacing_m'].to_numpy(), 'cm', 100.0)}; {n_seeds} seed(s)."
+    )
+    lines += ["", "## Summary", ""]
+    lines.append(
+        _markdown_table(
+            [
+                "variant",
+                "ladders",
+                "fully solved",
+                "mounted",
+                "mean primitives planned",
+                "median plan time (s)",
+            ],
+            [
+                [
+                    r.variant,
+                    r.n_ladders,
+                    _count(r.n_fully_solved, r.n_runs),
+                    _count(r.n_mounted, r.n_runs),
+                    f"{r.mean_n_planned:.2f}",
+                    f"{r.median_plan_time_s:.2f}",
+                ]
+                for r in summary.itertuples(index=False)
+            ],
+        )
+    )
+    lines += [
+        "",
+        "Fully solved: all 7 primitives of the mount and first climbing cycle planned; mounted: "
+        "the first 3 (placeHands, placeLFoot, placeRFoot). Counts are out of the variant's runs "
+        "(ladders x seeds).",
+        "",
+        "## Variants",
+        "",
+    ]
+    params = df.drop_duplicates("variant")[["variant", *VARIANT_PARAMETERS]]
+    lines.append(
+        _markdown_table(
+            ["variant", *VARIANT_PARAMETERS],
+            [[r[0], *(f"{v:g}" for v in r[1:])] for r in params.itertuples(index=False)],
+        )
+    )
+    if images:
+        lines += ["", "## Primitives planned per ladder", "", f"![heatmaps]({HEATMAPS_PNG})"]
+    lines += ["", "## Failure attribution", ""]
+    attribution = attribution_table(df, "constraint")
+    if attribution.empty:
+        lines.append("Every run was fully solved.")
+    else:
+        wide = attribution.pivot(index="variant", columns="blocking_constraint", values="n_blocked")
+        categories = list(dict.fromkeys(attribution["blocking_constraint"]))
+        wide = wide.reindex(index=variant_order(df), columns=categories)
+        lines.append("Runs not fully solved, by the constraint that blocked them:")
+        lines.append("")
+        lines.append(
+            _markdown_table(
+                ["variant", *categories],
+                [[v, *(int(n) for n in wide.loc[v])] for v in wide.index],
+            )
+        )
+    if images:
+        lines += ["", f"![attribution]({ATTRIBUTION_PNG})"]
+    return "\n".join(lines) + "\n"
+
+
+def write_report(
+    results: str | Path | pd.DataFrame,
+    out_dir: str | Path,
+    *,
+    difference: bool | None = None,
+    baseline: str = "stock",
+    annotate: bool = False,
+) -> list[Path]:
+    """Write ``heatmaps.png``, ``attribution.png`` and ``summary.md`` into ``out_dir``.
+
+    Args:
+        results: A results file (``.parquet`` / ``.csv``, see
+            :func:`~ladderjax.report.table.read_results`) or table.
+        out_dir: Target folder; created.
+        difference: Add the heatmaps' row of differences from ``baseline``; default: when
+            ``baseline`` is in the table beside another variant.
+        baseline: The variant the differences are taken from.
+        annotate: Write each heatmap cell's value in it.
+
+    Returns:
+        The written paths: heatmaps, attribution, summary.
+
+    Raises:
+        ConfigError: Bad file or table, or ``difference`` without ``baseline`` in the table.
+    """
+    if isinstance(results, pd.DataFrame):
+        df, source = validate_results(results), ""
+    else:
+        df, source = read_results(results), str(results)
+    if difference is None:
+        variants = variant_order(df)
+        difference = baseline in variants and len(variants) > 1
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    heatmaps = plot_heatmaps(
+        df, out / HEATMAPS_PNG, annotate=annotate, difference=difference, baseline=baseline
+    )
+    attribution = plot_attribution(df, out / ATTRIBUTION_PNG)
+    summary = out / SUMMARY_MD
+    summary.write_text(summary_markdown(df, images=True, source=source))
+    logger.info("wrote %s", summary)
+    return [heatmaps, attribution, summary]

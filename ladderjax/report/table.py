@@ -1,0 +1,316 @@
+"""The results table of a sweep: one row per (hardware variant, ladder, planner seed).
+
+The sweep runner writes it (parquet or CSV); the report reads it back with
+:func:`read_results`, which checks it with :func:`validate_results`. :data:`RESULT_COLUMNS` is
+the schema: each column's name, kind and meaning. Extra columns are allowed and kept.
+
+A ladder is identified by ``(incline_deg, rung_spacing_m)``; a variant by ``variant`` (its
+parameters sit beside it on every row and must agree between its rows).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Literal, NamedTuple
+
+import numpy as np
+import pandas as pd
+from pandas.api import types as pdt
+
+from ladderjax.errors import ConfigError, field_error
+
+ColumnKind = Literal["str", "float", "int", "bool"]
+
+# Primitive instances of the mount (placeHands, placeLFoot, placeRFoot) and of the first climbing
+# cycle (moveLHand, moveRHand, moveLFoot, moveRFoot): the paper's 0-7 scale.
+N_MOUNT = 3
+N_FULL_CYCLE = 7
+PRIMITIVE_NAMES: tuple[str, ...] = (
+    "placeHands",
+    "placeLFoot",
+    "placeRFoot",
+    "moveLHand",
+    "moveRHand",
+    "moveLFoot",
+    "moveRFoot",
+)
+BLOCKING_STAGES: tuple[str, ...] = ("lift", "destination", "waypoint", "path")
+BLOCKING_CONSTRAINTS: tuple[str, ...] = (
+    "contact",
+    "joint_limit",
+    "env_collision",
+    "self_collision",
+    "equilibrium",
+    "non_finite",
+)
+VARIANT_PARAMETERS: tuple[str, ...] = (
+    "leg_pitch_extra_deg",
+    "shin_thickness_delta_m",
+    "finger_torque_nm",
+    "thumb_torque_nm",
+    "friction",
+    "joint_torque_scale",
+    "torso_payload_kg",
+)
+LADDER_KEY: tuple[str, ...] = ("incline_deg", "rung_spacing_m")
+ROW_KEY: tuple[str, ...] = ("variant", *LADDER_KEY, "seed")
+
+
+class Column(NamedTuple):
+    """One column of the results table.
+
+    Attributes:
+        name: Column name.
+        kind: ``str``, ``float`` (float64), ``int`` (int64) or ``bool``.
+        doc: What it holds, with units.
+    """
+
+    name: str
+    kind: ColumnKind
+    doc: str
+
+
+RESULT_COLUMNS: tuple[Column, ...] = (
+    Column("variant", "str", "hardware variant name (configs/hardware.yaml)"),
+    Column("leg_pitch_extra_deg", "float", "variant: hip/knee/ankle pitch range widened, deg"),
+    Column("shin_thickness_delta_m", "float", "variant: shin front surface moved, m"),
+    Column("finger_torque_nm", "float", "variant: finger motor torque limit, N m"),
+    Column("thumb_torque_nm", "float", "variant: thumb motor torque limit, N m"),
+    Column("friction", "float", "variant: friction of the robot's contact surfaces"),
+    Column("joint_torque_scale", "float", "variant: factor on every body joint's torque limit"),
+    Column("torso_payload_kg", "float", "variant: extra mass at the torso, kg"),
+    Column("incline_deg", "float", "ladder inclination from horizontal, deg (90 = vertical)"),
+    Column("rung_spacing_m", "float", "ladder rung spacing, m"),
+    Column("seed", "int", "planner seed"),
+    Column("n_planned", "int", "primitive instances planned in sequence (7 = mount + cycle)"),
+    Column("mounted", "bool", "n_planned >= 3"),
+    Column("fully_solved", "bool", "n_planned >= 7"),
+    Column("plan_time_s", "float", "planner wall time, s"),
+    Column("attempts", "int", "planner restarts used"),
+    Column("blocking_primitive", "str", "first primitive not planned ('' if none)"),
+    Column("blocking_stage", "str", "where it failed: lift/destination/waypoint/path or ''"),
+    Column("blocking_constraint", "str", "constraint that blocked it most, or ''"),
+    Column("blocking_detail", "str", "its element, e.g. 'Body_RKP_shin0 / ladder_rung2'"),
+    Column("plan_path", "str", "saved plan file, relative to the results folder"),
+)
+
+_NUMPY_DTYPE: dict[ColumnKind, str] = {
+    "str": "str",
+    "float": "float64",
+    "int": "int64",
+    "bool": "bool",
+}
+_KIND_DOC: dict[ColumnKind, str] = {
+    "str": "a column of strings without missing values",
+    "float": "a numeric column of finite values",
+    "int": "a column of whole numbers",
+    "bool": "a column of True/False",
+}
+_ALLOWED_VALUES: dict[str, tuple[str, ...]] = {
+    "blocking_stage": ("", *BLOCKING_STAGES),
+    "blocking_constraint": ("", *BLOCKING_CONSTRAINTS),
+}
+# Columns that may hold NaN (a run that never reported a time).
+_NAN_ALLOWED = frozenset({"plan_time_s"})
+
+
+def column(df: pd.DataFrame, name: str) -> pd.Series:
+    """Column ``name`` of ``df`` as a Series (typed: ``df[name]`` may also be a frame)."""
+    series = df[name]
+    assert isinstance(series, pd.Series), name
+    return series
+
+
+def rows_of(df: pd.DataFrame, variant: str) -> pd.DataFrame:
+    """The rows of ``df`` whose ``variant`` is ``variant``."""
+    return df.loc[column(df, "variant").to_numpy() == variant]
+
+
+def _bad(column: str, value: object, allowed: str, where: str) -> ConfigError:
+    err = field_error(ConfigError, f"results.{column}", value, allowed, where)
+    assert isinstance(err, ConfigError)
+    return err
+
+
+def _first_bad(series: pd.Series, mask: np.ndarray) -> object:
+    """The first value of ``series`` where ``mask`` holds, as a plain Python value."""
+    value = series[mask].iloc[0]
+    return value.item() if isinstance(value, np.generic) else value
+
+
+def _coerce(series: pd.Series, col: Column, where: str) -> pd.Series:
+    """``series`` converted to the column's kind; raises naming the column if it is not one."""
+    dtype = series.dtype
+    allowed = _KIND_DOC[col.kind]
+    if col.kind == "str":
+        if not (pdt.is_string_dtype(dtype) or pdt.is_object_dtype(dtype)):
+            raise _bad(col.name, f"<{dtype} column>", allowed, where)
+        is_str = series.map(lambda v: isinstance(v, str)).to_numpy(dtype=bool)
+        if not is_str.all():
+            raise _bad(col.name, _first_bad(series, ~is_str), allowed, where)
+        return series.astype(_NUMPY_DTYPE["str"])
+    if col.kind == "bool":
+        if not pdt.is_bool_dtype(dtype) or bool(series.isna().to_numpy().any()):
+            raise _bad(col.name, f"<{dtype} column>", allowed, where)
+        return series.astype(_NUMPY_DTYPE["bool"])
+    if pdt.is_bool_dtype(dtype) or not pdt.is_numeric_dtype(dtype):
+        raise _bad(col.name, f"<{dtype} column>", allowed, where)
+    values = series.to_numpy(dtype=np.float64, na_value=np.nan)
+    finite = np.isfinite(values) | (np.isnan(values) & (col.name in _NAN_ALLOWED))
+    if not finite.all():
+        raise _bad(col.name, _first_bad(series, ~finite), allowed, where)
+    if col.kind == "int":
+        # Whole-valued floats (a column that went through NaN-capable storage) are accepted.
+        whole = values == np.round(values)
+        if not whole.all():
+            raise _bad(col.name, _first_bad(series, ~whole), allowed, where)
+        return pd.Series(values.astype(np.int64), index=series.index, name=col.name)
+    return pd.Series(values, index=series.index, name=col.name)
+
+
+def _check_values(df: pd.DataFrame, where: str) -> None:
+    """Value rules between and within columns (after the kinds are right)."""
+    n_planned = df["n_planned"].to_numpy()
+    if (n_planned < 0).any():
+        raise _bad("n_planned", int(n_planned.min()), ">= 0", where)
+    for flag, n_min in (("mounted", N_MOUNT), ("fully_solved", N_FULL_CYCLE)):
+        wrong = df[flag].to_numpy() != (n_planned >= n_min)
+        if wrong.any():
+            i = int(np.argmax(wrong))
+            raise _bad(
+                flag,
+                bool(df[flag].iloc[i]),
+                f"n_planned >= {n_min} (n_planned = {n_planned[i]})",
+                where,
+            )
+    for name in ("plan_time_s", "attempts"):
+        negative = df[name].to_numpy() < 0
+        if negative.any():
+            raise _bad(name, _first_bad(column(df, name), negative), ">= 0", where)
+    for name, allowed in _ALLOWED_VALUES.items():
+        unknown = ~df[name].isin(allowed).to_numpy()
+        if unknown.any():
+            raise _bad(
+                name, _first_bad(column(df, name), unknown), f"one of {list(allowed)}", where
+            )
+    duplicated = df.duplicated(list(ROW_KEY)).to_numpy()
+    if duplicated.any():
+        row = df.loc[duplicated, list(ROW_KEY)].iloc[0].tolist()
+        raise _bad("(variant, incline_deg, rung_spacing_m, seed)", row, "one row per key", where)
+    for name in VARIANT_PARAMETERS:
+        n_values = df.groupby("variant", sort=False)[name].nunique(dropna=False)
+        several = n_values.to_numpy() > 1
+        if several.any():
+            variant = str(n_values.index[int(np.argmax(several))])
+            raise _bad(name, f"several values for variant {variant!r}", "one per variant", where)
+
+
+def validate_results(df: pd.DataFrame, where: str = "") -> pd.DataFrame:
+    """Check a results table against :data:`RESULT_COLUMNS` and return it with exact dtypes.
+
+    Numeric columns are converted (an int column where a float is expected, whole-valued floats
+    where an int is expected); anything else that does not fit is an error. Besides the kinds,
+    it checks that ``mounted`` and ``fully_solved`` agree with ``n_planned``, that
+    ``blocking_stage`` and ``blocking_constraint`` hold known values, that each
+    (variant, ladder, seed) has one row, and that a variant's parameters agree between its rows.
+
+    Args:
+        df: The table; extra columns are kept as they are.
+        where: Where it came from (a file name), prefixed to error messages.
+
+    Returns:
+        A copy of ``df`` with every schema column in its kind's dtype, index reset.
+
+    Raises:
+        ConfigError: One line naming the first missing or bad column, the value and what is
+            allowed.
+    """
+    if not isinstance(df, pd.DataFrame):
+        raise _bad("(table)", type(df).__name__, "a pandas DataFrame", where)
+    if len(df) == 0:
+        raise _bad("(rows)", 0, "at least one row", where)
+    present = set(map(str, df.columns))
+    for col in RESULT_COLUMNS:
+        if col.name not in present:
+            raise _bad(col.name, "<missing>", f"{_KIND_DOC[col.kind]}: {col.doc}", where)
+    out = df.reset_index(drop=True)
+    for col in RESULT_COLUMNS:
+        out[col.name] = _coerce(column(out, col.name), col, where)
+    _check_values(out, where)
+    return out
+
+
+def read_results(path: str | Path) -> pd.DataFrame:
+    """Read a results table from ``.parquet`` or ``.csv`` (by suffix) and validate it.
+
+    Args:
+        path: The file.
+
+    Returns:
+        The validated table (see :func:`validate_results`).
+
+    Raises:
+        ConfigError: The file is missing, has another suffix, cannot be parsed, or its table
+            does not fit the schema.
+    """
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix not in (".parquet", ".csv"):
+        raise field_error(ConfigError, "results path", str(path), "a .parquet or .csv file")
+    if not path.is_file():
+        raise field_error(ConfigError, "results path", str(path), "an existing file")
+    try:
+        if suffix == ".parquet":
+            df = pd.read_parquet(path)
+        else:
+            str_columns = [c.name for c in RESULT_COLUMNS if c.kind == "str"]
+            # '' is a real value of the blocking columns: only numeric columns may read as NaN.
+            na_columns = [c.name for c in RESULT_COLUMNS if c.kind in ("float", "int")]
+            df = pd.read_csv(
+                path,
+                dtype=dict.fromkeys(str_columns, "str"),
+                keep_default_na=False,
+                na_values={c: ["", "nan", "NaN"] for c in na_columns},
+            )
+    except (OSError, ValueError) as e:
+        first_line = str(e).splitlines()[0] if str(e) else type(e).__name__
+        raise field_error(
+            ConfigError, "results file", str(path), f"a readable table ({first_line})"
+        ) from e
+    return validate_results(df, where=str(path))
+
+
+def write_results(df: pd.DataFrame, path: str | Path) -> Path:
+    """Validate a results table and write it as ``.parquet`` or ``.csv`` (by suffix).
+
+    Args:
+        df: The table.
+        path: Target file; its folder is created.
+
+    Returns:
+        ``path``.
+
+    Raises:
+        ConfigError: The suffix is neither, or the table does not fit the schema.
+    """
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix not in (".parquet", ".csv"):
+        raise field_error(ConfigError, "results path", str(path), "a .parquet or .csv file")
+    table = validate_results(df)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    if suffix == ".parquet":
+        table.to_parquet(path, index=False)
+    else:
+        table.to_csv(path, index=False)
+    return path
+
+
+def variant_order(df: pd.DataFrame) -> list[str]:
+    """Variant names in order of first appearance in the table."""
+    return [str(v) for v in dict.fromkeys(column(df, "variant").tolist())]
+
+
+def ladder_count(df: pd.DataFrame) -> int:
+    """Number of distinct ladders ``(incline_deg, rung_spacing_m)`` in the table."""
+    return len(df.drop_duplicates(list(LADDER_KEY)))
