@@ -36,9 +36,9 @@ import mujoco
 import numpy as np
 
 from ladderjax.feasibility.check import CheckContext, Reason
-from ladderjax.feasibility.holds import LIMBS, Limb, Stance, stack_stances
+from ladderjax.feasibility.holds import LIMBS, Hold, Limb, Stance, stack_stances
 from ladderjax.ladder.spec import LadderSpec
-from ladderjax.planner.engine import NOT_EVALUATED, Request, Response
+from ladderjax.planner.engine import NOT_EVALUATED, Request, RequestMode, Response
 from ladderjax.planner.holdspec import HoldSpec, free_stance, offset, stance_of, to_hold, touching
 from ladderjax.planner.interp import interpolate
 from ladderjax.planner.plan import Plan, PrimitiveStatus
@@ -173,7 +173,7 @@ def _request(
     q_init: np.ndarray,
     q_prior: np.ndarray,
     iters: int,
-    mode: str,
+    mode: RequestMode,
     retract: bool = True,
 ) -> Request:
     k = q_init.shape[0]
@@ -189,7 +189,7 @@ def _request(
         q_init=q_init,
         q_prior=q_prior,
         iters=iters,
-        mode=mode,  # type: ignore[arg-type]
+        mode=mode,
         retract=retract,
     )
 
@@ -215,7 +215,7 @@ def _pick(resp: Response, q_ref: np.ndarray, adr: np.ndarray) -> int | None:
     return int(ok[np.argmin(dist)])
 
 
-def _holds(problem: Problem, specs: Mapping[Limb, HoldSpec], mu: float) -> dict[Limb, object]:
+def _holds(problem: Problem, specs: Mapping[Limb, HoldSpec], mu: float) -> dict[Limb, Hold]:
     return {
         limb: to_hold(problem.model, problem.ladder, limb, spec, mu) for limb, spec in specs.items()
     }
@@ -249,8 +249,8 @@ def _primitive(
         names.append(f"{prim.name}[{step.cycle}]: {name}")
         return len(stances) - 1
 
-    s_support = stance_of(support)  # type: ignore[arg-type]
-    s_lift = stance_of(support | {k: touching(h) for k, h in old_holds.items()})  # type: ignore[arg-type]
+    s_support = stance_of(support)
+    s_lift = stance_of(support | {k: touching(h) for k, h in old_holds.items()})
 
     # 1. Lift: balance on the other holds with the moving limbs touching, unloaded.
     if old:
@@ -273,8 +273,8 @@ def _primitive(
         for j in range(n)
     ]
     new_holds = [_holds(problem, spec, mu) for spec in new_specs]
-    s_new = [stance_of(support | h) for h in new_holds]  # type: ignore[arg-type]
-    s_land = [stance_of(support | {k: touching(v) for k, v in h.items()}) for h in new_holds]  # type: ignore[arg-type]
+    s_new = [stance_of(support | h) for h in new_holds]
+    s_land = [stance_of(support | {k: touching(v) for k, v in h.items()}) for h in new_holds]
     q_init = _perturb(problem, rng, seed_q, n, s)
     resp = yield _request(
         problem,
@@ -301,12 +301,18 @@ def _primitive(
     first_stance = s_lift if old else s_support
     waypoints = []
     if prim.lift_m is not None and old:
-        goal = stance_of({k: offset(h, prim.lift_m) for k, h in old_holds.items()})  # type: ignore[arg-type]
+        goal = stance_of({k: offset(h, prim.lift_m) for k, h in old_holds.items()})
         waypoints.append((goal, q_cur))
     if prim.via_m is not None:
-        goal = stance_of({k: offset(h, prim.via_m) for k, h in chosen.items()})  # type: ignore[arg-type]
+        # The via point asks for the limb's position only: its orientation follows the arm.
+        goal = stance_of(
+            {
+                k: offset(h, prim.via_m)._replace(axis_mask=np.zeros_like(h.axis_mask))
+                for k, h in chosen.items()
+            }
+        )
         waypoints.append((goal, q_cur))
-    goal = stance_of({k: offset(h, prim.approach_m) for k, h in chosen.items()})  # type: ignore[arg-type]
+    goal = stance_of({k: offset(h, prim.approach_m) for k, h in chosen.items()})
     waypoints.append((goal, q_dest))
     for goal, q_ref in waypoints:
         q_init = _perturb(problem, rng, q_ref, n, s)
@@ -364,7 +370,7 @@ def plan_problem(
     best: tuple[int, list[_Piece], list[Stance], list[str], _Failure | None] | None = None
     attempts = 0
     mu = problem.ladder.friction
-    start = stance_of(_holds(problem, problem.start_holds, mu))  # type: ignore[arg-type]
+    start = stance_of(_holds(problem, problem.start_holds, mu))
     while attempts < settings.max_attempts:
         attempts += 1
         q_cur, cur = problem.q_start, dict(problem.start_holds)

@@ -36,8 +36,8 @@ from ladderjax.variants.stack import StackedModel
 RequestMode = Literal["any", "all"]
 NOT_EVALUATED = -1
 DEFAULT_WEIGHTS = IKWeights()
-# Retraction: the penetration of environment and self pairs, 3x a contact residual's weight.
-RETRACT_WEIGHTS = IKWeights(collision=3.0, collision_self=True)
+# Retraction: full Gauss-Newton steps on the penetration of environment and self pairs.
+RETRACT_WEIGHTS = IKWeights(collision=1.0, collision_self=True)
 
 
 class Request(NamedTuple):

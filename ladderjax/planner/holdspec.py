@@ -7,6 +7,7 @@ compiled scene. Keeping the two apart lets primitives state their rules without 
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from typing import Literal
 
@@ -74,12 +75,12 @@ def touching(hold: Hold) -> Hold:
     )
 
 
-def offset(hold: Hold, delta_m: np.ndarray) -> Hold:
+def offset(hold: Hold, delta_m: np.ndarray | tuple[float, float, float]) -> Hold:
     """The hold's world points moved by ``delta_m`` (a waypoint of the moving limb)."""
     return hold._replace(point_world_m=hold.point_world_m + np.asarray(delta_m, dtype=float))
 
 
-def stance_of(holds: dict[Limb, Hold]) -> Stance:
+def stance_of(holds: Mapping[Limb, Hold] | Mapping[str, Hold]) -> Stance:
     """Stack a limb -> hold mapping (missing limbs free) into a stance."""
     return make_stance(
         holds.get("left_hand"),

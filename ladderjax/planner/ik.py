@@ -5,10 +5,12 @@ the stance's robot points meet their world points and its pinned link axes align
 residuals), the ``goal`` stance's points and axes are approached (soft residuals: the moving
 limb's waypoint), and the body joints stay near ``q_prior`` (posture regularization). Joint limits
 of the model's variant are enforced by projection after every step (projected LM). With a
-collision weight, the squared penetration of every checked geom pair (environment and self,
-except the pairs the stance intends) enters as one more residual, ``sqrt(sum relu(c - d)^2)``,
-whose gradient comes from JAX autodiff through kinematics and the exact signed distances: the
-retraction step of the paper's Algorithm 1 (like Iterative Constraint Enforcement).
+collision gain, a configuration that penetrates (``P = sum relu(c - d)^2`` over every checked
+geom pair, environment and self, except the pairs the stance intends) takes a Gauss-Newton step
+on P instead, along P's gradient (JAX autodiff through kinematics and the exact signed
+distances) projected onto the null space of the contact Jacobian, and the LM steps again once
+it is clear: the retraction step of the paper's Algorithm 1 (like Iterative Constraint
+Enforcement).
 
 The unknowns are the floating base (6 dofs: world linear, body-frame angular, as MuJoCo's free
 joint velocity) and the 27 body joints; the fingers keep their values. Pure and written for one
@@ -83,22 +85,23 @@ class IKWeights(NamedTuple):
         posture: Body joints toward the prior.
         root: Root position (per m) and orientation (per rad) toward the prior.
         com: Horizontal centre of mass toward the prior's (per m): keeps the seed's balance.
-        collision: Penetration residual (0: plain IK, no collision term).
+        collision: Gain of the retraction step (0: plain IK; 1: a full Gauss-Newton step on the
+            penetration; while penetrating, the retraction replaces the LM step).
         collision_self: Include the self pairs in the penetration residual.
         clearance_m: Distance the collision residual pushes pairs apart to.
         damping: LM damping added to the normal equations' diagonal.
         max_step: Largest step (2-norm over the IK's unknowns) per iteration.
     """
 
-    contact: float = 1.0
-    goal: float = 0.3
-    posture: float = 0.003
-    root: float = 0.003
-    com: float = 0.05
+    contact: float = 10.0
+    goal: float = 1.0
+    posture: float = 0.03
+    root: float = 0.03
+    com: float = 0.3
     collision: float = 0.0
     collision_self: bool = False
     clearance_m: float = 0.004
-    damping: float = 1e-4
+    damping: float = 1e-3
     max_step: float = 0.25
 
 
@@ -267,19 +270,25 @@ def ik_step(
     jac = jnp.concatenate([j1, j2, j3, j4])
     hess = jac.T @ jac
     grad = jac.T @ r
+    n_x = ictx.dof.size
+    dx = -jnp.linalg.solve(hess + w.damping * jnp.eye(n_x), grad)
     if w.collision > 0.0:
-        # One residual sqrt(P) with gradient dP/dx / (2 sqrt(P)): Gauss-Newton adds
-        # g g^T / (4P) to the normal equations and g / 2 to the gradient.
+        # Retraction (like Iterative Constraint Enforcement): a Gauss-Newton step that drives
+        # the penetration P to zero, dx = -2 P g / |g|^2 along the gradient g of P projected
+        # onto the null space of the contact Jacobian (the holds stay where they are), added to
+        # the LM step.
         def pen_fn(dx: jax.Array) -> jax.Array:
             q = integrate(ictx, qpos, dx)
             return penetration(ictx, m, stance, q, w.clearance_m, w.collision_self)
 
-        pen, g = jax.value_and_grad(pen_fn)(jnp.zeros(ictx.dof.size, qpos.dtype))
-        wc = w.collision**2
-        hess = hess + wc * jnp.outer(g, g) / (4.0 * pen + 1e-12)
-        grad = grad + wc * 0.5 * g
-    n_x = ictx.dof.size
-    dx = -jnp.linalg.solve(hess + w.damping * jnp.eye(n_x), grad)
+        pen, g = jax.value_and_grad(pen_fn)(jnp.zeros(n_x, qpos.dtype))
+        jc = j1
+        # The 0 * sum(dx) orders this solve after the LM one: jaxlib's CPU backend can
+        # deadlock with two batched LAPACK calls in flight at once.
+        reg = 1e-6 + 0.0 * jnp.sum(dx)
+        g_null = g - jc.T @ jnp.linalg.solve(jc @ jc.T + reg * jnp.eye(jc.shape[0]), jc @ g)
+        step = -2.0 * pen * g_null / (jnp.sum(g_null**2) + 1e-12)
+        dx = dx * (pen <= 0.0) + step * w.collision
     norm = jnp.linalg.norm(dx)
     dx = dx * jnp.minimum(1.0, w.max_step / (norm + 1e-12))
     dx = jnp.where(jnp.all(jnp.isfinite(dx)), dx, 0.0)

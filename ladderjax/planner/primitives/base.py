@@ -97,6 +97,22 @@ LADDER_POSTURE_RAD: Mapping[str, float] = {
     "REP": -0.6,
     "LEP": -0.6,
 }
+
+
+def stepping_posture(stepping: str, standing: str) -> dict[str, float]:
+    """Mounting a foot: the stepping leg (``"L"``/``"R"``) folded up to rung 0, the standing
+    leg nearly straight so the hip stays high enough for the fold."""
+    return {
+        **LADDER_POSTURE_RAD,
+        f"{stepping}HP": -1.2,
+        f"{stepping}KP": 1.5,
+        f"{stepping}AP": -0.3,
+        f"{standing}HP": -0.3,
+        f"{standing}KP": 0.4,
+        f"{standing}AP": -0.1,
+    }
+
+
 HAND_LIFT_M = (-0.06, 0.0, 0.06)
 HAND_APPROACH_M = (-0.08, 0.0, 0.08)
 FOOT_LIFT_M = (-0.10, 0.0, 0.04)
@@ -108,6 +124,7 @@ def one_limb(
     limb: Limb,
     rung: Callable[[Layout, int], int],
     lift_m: tuple[float, float, float],
+    nominal_rad: Mapping[str, float] | None = None,
 ) -> Primitive:
     """A primitive that moves one limb onto rung ``rung(layout, cycle)`` at its seed lateral
     position, toward the ladder nominal posture (feet and hands of the climbing cycle, feet of
@@ -121,7 +138,7 @@ def one_limb(
         name=name,
         limbs=(limb,),
         target=target,
-        nominal_rad=LADDER_POSTURE_RAD,
+        nominal_rad=LADDER_POSTURE_RAD if nominal_rad is None else nominal_rad,
         lift_m=lift_m,
         approach_m=HAND_APPROACH_M if hand else FOOT_APPROACH_M,
     )

@@ -19,5 +19,5 @@ PLACE_HANDS = Primitive(
     nominal_rad={"RHP": -0.5, "LHP": -0.5, "RKP": 0.5, "LKP": 0.5, "RSP": -1.3, "LSP": -1.3},
     lift_m=None,
     approach_m=HAND_APPROACH_M,
-    via_m=(-0.25, 0.0, -0.15),
+    via_m=(-0.15, 0.0, -0.12),
 )
