@@ -33,11 +33,21 @@ class ContactCheck(NamedTuple):
     ok: jax.Array
 
 
+def points_world(xpos: jax.Array, xmat: jax.Array, stance: Stance) -> jax.Array:
+    """(4, K, 3) world positions of the stance's robot points, from body poses."""
+    rot = xmat[stance.body_id]  # (4, 3, 3)
+    pos = xpos[stance.body_id]  # (4, 3)
+    return pos[:, None, :] + jnp.einsum("lij,lkj->lki", rot, stance.point_local_m)
+
+
+def axes_world(xmat: jax.Array, stance: Stance) -> jax.Array:
+    """(4, A, 3) world directions of the stance's pinned link axes."""
+    return jnp.einsum("lij,laj->lai", xmat[stance.body_id], stance.axis_local)
+
+
 def robot_points(kin: Kinematics, stance: Stance) -> jax.Array:
     """(4, K, 3) world positions of the stance's robot points."""
-    rot = kin.xmat[stance.body_id]  # (4, 3, 3)
-    pos = kin.xpos[stance.body_id]  # (4, 3)
-    return pos[:, None, :] + jnp.einsum("lij,lkj->lki", rot, stance.point_local_m)
+    return points_world(kin.xpos, kin.xmat, stance)
 
 
 def check_contacts(kin: Kinematics, stance: Stance, tol_m: float, tol_rad: float) -> ContactCheck:
@@ -56,7 +66,7 @@ def check_contacts(kin: Kinematics, stance: Stance, tol_m: float, tol_rad: float
     err = jnp.linalg.norm(points - stance.point_world_m, axis=-1)
     live = stance.contact_mask & stance.active[:, None]
     err = jnp.where(live, err, 0.0)
-    axes = jnp.einsum("lij,laj->lai", kin.xmat[stance.body_id], stance.axis_local)
+    axes = axes_world(kin.xmat, stance)
     cos = jnp.clip(jnp.sum(axes * stance.axis_world, axis=-1), -1.0, 1.0)
     axis_live = stance.axis_mask & stance.active[:, None]
     angle = jnp.where(axis_live, jnp.arccos(cos), 0.0)

@@ -292,23 +292,22 @@ def stack_stances(stances: list[Stance]) -> Stance:
     return Stance(*(np.stack(field) for field in zip(*stances, strict=True)))
 
 
-def standing_stance(model: mujoco.MjModel, qpos: np.ndarray, mu: float = 0.4) -> Stance:
-    """Both feet flat on the ground where configuration ``qpos`` puts them."""
+def sole_poses(model: mujoco.MjModel, qpos: np.ndarray) -> dict[Side, tuple[float, float, float]]:
+    """``(x_m, y_m, yaw_rad)`` of each sole frame where configuration ``qpos`` puts it."""
     data = mujoco.MjData(model)
     data.qpos[:] = qpos
     mujoco.mj_kinematics(model, data)
-    holds = []
+    poses: dict[Side, tuple[float, float, float]] = {}
     for side in ("L", "R"):
         site = data.site(foot_site(side, "sole"))
         heading = site.xmat.reshape(3, 3)[:, 0]
-        holds.append(
-            foot_on_ground(
-                model,
-                side,
-                site.xpos[0],
-                site.xpos[1],
-                float(np.arctan2(heading[1], heading[0])),
-                mu,
-            )
-        )
-    return make_stance(left_foot=holds[0], right_foot=holds[1])
+        yaw = float(np.arctan2(heading[1], heading[0]))
+        poses[side] = (float(site.xpos[0]), float(site.xpos[1]), yaw)
+    return poses
+
+
+def standing_stance(model: mujoco.MjModel, qpos: np.ndarray, mu: float = 0.4) -> Stance:
+    """Both feet flat on the ground where configuration ``qpos`` puts them."""
+    poses = sole_poses(model, qpos)
+    left, right = (foot_on_ground(model, side, *poses[side], mu) for side in ("L", "R"))
+    return make_stance(left_foot=left, right_foot=right)

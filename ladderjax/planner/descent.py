@@ -31,14 +31,21 @@ import zlib
 from collections import Counter
 from collections.abc import Generator, Mapping, Sequence
 from dataclasses import asdict, dataclass
+from functools import cached_property
 
 import mujoco
 import numpy as np
 
 from ladderjax.feasibility.check import CheckContext, Reason
-from ladderjax.feasibility.holds import LIMBS, Hold, Limb, Stance, stack_stances
+from ladderjax.feasibility.holds import Hold, Limb, Stance, stack_stances
 from ladderjax.ladder.spec import LadderSpec
-from ladderjax.planner.engine import NOT_EVALUATED, Request, RequestMode, Response
+from ladderjax.planner.engine import (
+    N_CONTACT_SLOTS,
+    NOT_EVALUATED,
+    Request,
+    RequestMode,
+    Response,
+)
 from ladderjax.planner.holdspec import HoldSpec, free_stance, offset, stance_of, to_hold, touching
 from ladderjax.planner.interp import interpolate
 from ladderjax.planner.plan import Plan, PrimitiveStatus
@@ -107,6 +114,11 @@ class Problem:
     seeds: np.ndarray
     q_start: np.ndarray
 
+    @cached_property
+    def body_qpos_adr(self) -> np.ndarray:
+        """(27,) qpos addresses of the body joints (perturbed, compared, timed)."""
+        return np.array([self.model.joint(j).qposadr[0] for j in BODY_JOINTS])
+
 
 def problem_rng(problem: Problem, seed: int) -> np.random.Generator:
     """The problem's random stream: from the seed and the problem's identity, not its lane,
@@ -129,10 +141,6 @@ class _Failure(Exception):
     def __init__(self, stage: str, reasons: Counter, blocking: str) -> None:
         super().__init__(stage)
         self.stage, self.reasons, self.blocking = stage, reasons, blocking
-
-
-def _body_adr(model: mujoco.MjModel) -> np.ndarray:
-    return np.array([model.joint(j).qposadr[0] for j in BODY_JOINTS])
 
 
 def describe(ctx: CheckContext, model: mujoco.MjModel, reason: int, worst: int) -> str:
@@ -168,7 +176,7 @@ def _batch(stance: Stance, k: int) -> Stance:
 def _request(
     problem: Problem,
     stance: Stance | list[Stance],
-    also: Stance | list[Stance],
+    also: Stance | list[Stance] | None,
     goal: Stance | list[Stance],
     q_init: np.ndarray,
     q_prior: np.ndarray,
@@ -184,7 +192,7 @@ def _request(
     return Request(
         lane=np.full(k, problem.lane, dtype=np.int32),
         stance=b(stance),
-        also=b(also),
+        also=None if also is None else b(also),
         goal=b(goal),
         q_init=q_init,
         q_prior=q_prior,
@@ -198,7 +206,7 @@ def _perturb(
     problem: Problem, rng: np.random.Generator, q_seed: np.ndarray, n: int, s: PlannerSettings
 ) -> np.ndarray:
     """n configurations around ``q_seed``: sample i within radius ``r_max * i / (n - 1)``."""
-    adr = _body_adr(problem.model)
+    adr = problem.body_qpos_adr
     scale = np.arange(n) / max(n - 1, 1)
     q = np.repeat(q_seed[None], n, axis=0)
     q[:, adr] += rng.uniform(-1, 1, (n, adr.size)) * s.joint_radius_rad * scale[:, None]
@@ -213,6 +221,29 @@ def _pick(resp: Response, q_ref: np.ndarray, adr: np.ndarray) -> int | None:
         return None
     dist = np.linalg.norm(resp.q[ok][:, adr] - q_ref[adr], axis=1)
     return int(ok[np.argmin(dist)])
+
+
+def _sample(
+    problem: Problem,
+    ctx: CheckContext,
+    rng: np.random.Generator,
+    s: PlannerSettings,
+    stage: str,
+    stance: Stance | list[Stance],
+    also: Stance | list[Stance] | None,
+    goal: Stance,
+    q_ref: np.ndarray,
+) -> Generator[Request, Response, tuple[int, Response]]:
+    """One inner sampling step: ``n_samples`` IK starts around ``q_ref`` (drawn to it), the
+    feasible result closest to it; raises :class:`_Failure` at ``stage`` if none."""
+    n = s.n_samples
+    q_init = _perturb(problem, rng, q_ref, n, s)
+    q_prior = np.repeat(q_ref[None], n, 0)
+    resp = yield _request(problem, stance, also, goal, q_init, q_prior, s.dest_iters, "any")
+    j = _pick(resp, q_ref, problem.body_qpos_adr)
+    if j is None:
+        raise _failure(ctx, problem.model, stage, resp)
+    return j, resp
 
 
 def _holds(problem: Problem, specs: Mapping[Limb, HoldSpec], mu: float) -> dict[Limb, Hold]:
@@ -237,7 +268,6 @@ def _primitive(
     prim = step.primitive
     mu = problem.ladder.friction
     model = problem.model
-    adr = _body_adr(model)
     moving = prim.limbs
     old: dict[Limb, HoldSpec] = {limb: cur[limb] for limb in moving if limb in cur}
     support_specs: dict[Limb, HoldSpec] = {limb: h for limb, h in cur.items() if limb not in moving}
@@ -255,7 +285,7 @@ def _primitive(
     # 1. Lift: balance on the other holds with the moving limbs touching, unloaded.
     if old:
         resp = yield _request(
-            problem, s_lift, s_lift, free_stance(), q_cur[None], q_cur[None], 0, "all"
+            problem, s_lift, None, free_stance(), q_cur[None], q_cur[None], 0, "all"
         )
         if not resp.feasible[0]:
             raise _failure(ctx, model, "lift", resp)
@@ -275,25 +305,13 @@ def _primitive(
     new_holds = [_holds(problem, spec, mu) for spec in new_specs]
     s_new = [stance_of(support | h) for h in new_holds]
     s_land = [stance_of(support | {k: touching(v) for k, v in h.items()}) for h in new_holds]
-    q_init = _perturb(problem, rng, seed_q, n, s)
-    resp = yield _request(
-        problem,
-        s_new,
-        s_land,
-        free_stance(),
-        q_init,
-        np.repeat(seed_q[None], n, 0),
-        s.dest_iters,
-        "any",
+    j_dest, resp = yield from _sample(
+        problem, ctx, rng, s, "destination", s_new, s_land, free_stance(), seed_q
     )
-    j = _pick(resp, seed_q, adr)
-    if j is None:
-        raise _failure(ctx, model, "destination", resp)
-    j_dest = j
-    q_dest = resp.q[j]
-    dest_forces, dest_torques = resp.forces_n[j], resp.torques_nm[j]
-    chosen = new_holds[j]
-    s_land_j, s_new_j = s_land[j], s_new[j]
+    q_dest = resp.q[j_dest]
+    dest_forces, dest_torques = resp.forces_n[j_dest], resp.torques_nm[j_dest]
+    chosen = new_holds[j_dest]
+    s_land_j, s_new_j = s_land[j_dest], s_new[j_dest]
 
     # 3. Waypoints of the moving limbs (lift-off from the old hold, approach to the new one).
     knots = [q_cur]
@@ -315,20 +333,7 @@ def _primitive(
     goal = stance_of({k: offset(h, prim.approach_m) for k, h in chosen.items()})
     waypoints.append((goal, q_dest))
     for goal, q_ref in waypoints:
-        q_init = _perturb(problem, rng, q_ref, n, s)
-        resp = yield _request(
-            problem,
-            s_support,
-            s_support,
-            goal,
-            q_init,
-            np.repeat(q_ref[None], n, 0),
-            s.dest_iters,
-            "any",
-        )
-        j = _pick(resp, q_ref, adr)
-        if j is None:
-            raise _failure(ctx, model, "waypoint", resp)
+        j, resp = yield from _sample(problem, ctx, rng, s, "waypoint", s_support, None, goal, q_ref)
         knots.append(resp.q[j])
         knot_f.append(resp.forces_n[j])
         knot_t.append(resp.torques_nm[j])
@@ -344,7 +349,9 @@ def _primitive(
     ]
 
     # 4. Paths between the knots.
-    path = yield from interpolate(problem.lane, knots, seg_stances, adr, s, knot_f, knot_t)
+    path = yield from interpolate(
+        problem.lane, knots, seg_stances, problem.body_qpos_adr, s, knot_f, knot_t
+    )
     if path.failed is not None:
         seg_name = ["lift"] + ["swing"] * (len(knots) - 3) + ["land"]
         where = seg_name[path.failed_segment] if path.failed_segment >= 0 else "too long"
@@ -421,12 +428,11 @@ def _assemble(
     attempts: int,
     wall_s: float,
 ) -> Plan:
-    model = problem.model
-    adr = _body_adr(model)
+    adr = problem.body_qpos_adr
     q = [problem.q_start]
     stance_id, prim_id = [0], [-1]
     n_act = len(BODY_JOINTS)
-    forces, torques = [np.zeros((len(LIMBS) * 4, 3))], [np.zeros(n_act)]
+    forces, torques = [np.zeros((N_CONTACT_SLOTS, 3))], [np.zeros(n_act)]
     statuses = []
     for i, step in enumerate(problem.steps):
         if i < n_done:

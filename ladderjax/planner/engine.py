@@ -29,7 +29,7 @@ import numpy as np
 from mujoco import mjx
 
 from ladderjax.feasibility.check import CheckContext, Reason, check
-from ladderjax.feasibility.holds import Stance
+from ladderjax.feasibility.holds import LIMBS, MAX_CONTACTS, Stance
 from ladderjax.planner.ik import IKContext, IKWeights, solve_ik
 from ladderjax.variants.stack import StackedModel
 
@@ -46,7 +46,8 @@ class Request(NamedTuple):
     Attributes:
         lane: (k,) lane of the stacked model (the problem's ladder and variant).
         stance: Stance (k, ...) the IK meets; the result must be feasible at it.
-        also: Stance (k, ...) a second stance the result must be feasible at.
+        also: Stance (k, ...) a second stance the result must be feasible at (None: only
+            ``stance``; checked once, not twice).
         goal: Stance (k, ...) soft goal of the moving limbs (inactive: none).
         q_init: (k, nq) IK start.
         q_prior: (k, nq) posture prior.
@@ -57,7 +58,7 @@ class Request(NamedTuple):
 
     lane: np.ndarray
     stance: Stance
-    also: Stance
+    also: Stance | None
     goal: Stance
     q_init: np.ndarray
     q_prior: np.ndarray
@@ -89,6 +90,16 @@ class Response(NamedTuple):
     forces_n: np.ndarray
     torques_nm: np.ndarray
     evaluated: np.ndarray
+
+
+# Request fields with a leading sample axis.
+_SAMPLE_FIELDS = ("lane", "stance", "also", "goal", "q_init", "q_prior")
+N_CONTACT_SLOTS = len(LIMBS) * MAX_CONTACTS
+
+
+def _rows(tree, idx):
+    """Rows ``idx`` (indices or a slice) of every array of a pytree (numpy)."""
+    return jax.tree_util.tree_map(lambda a: np.asarray(a)[idx], tree)
 
 
 def _gather(stacked: StackedModel, lane: jax.Array) -> mjx.Model:
@@ -173,7 +184,7 @@ class Engine:
         for s in range(0, k, self.batch):
             idx = np.arange(s, min(s + self.batch, k))
             pad = np.concatenate([idx, np.full(self.batch - idx.size, idx[0])])
-            args = [jax.tree_util.tree_map(lambda x, p=pad: np.asarray(x)[p], a) for a in arrays]
+            args = [_rows(a, pad) for a in arrays]
             res = fn(*args, *static)
             res = res if isinstance(res, tuple) else (res,)
             outs.append([np.asarray(r)[: idx.size] for r in res])
@@ -182,6 +193,11 @@ class Engine:
 
     def _check_both(self, lane, stance, also, q) -> tuple[np.ndarray, ...]:
         k = lane.shape[0]
+        if also is None:
+            feas, reason, worst, margin, forces, torques = self._chunks(
+                self._check, k, lane, stance, q
+            )
+            return feas, reason, worst, margin, forces.reshape(k, -1, 3), torques
         both_lane = np.concatenate([lane, lane])
         both = jax.tree_util.tree_map(lambda a, b: np.concatenate([a, b]), stance, also)
         feas, reason, worst, margin, forces, torques = self._chunks(
@@ -220,17 +236,11 @@ class Engine:
         collided = np.isin(res[1], [Reason.ENV_COLLISION, Reason.SELF_COLLISION])
         if req.retract and req.iters > 0 and collided.any():
             idx = np.flatnonzero(collided)
-            sub = lambda x: jax.tree_util.tree_map(lambda a: np.asarray(a)[idx], x)  # noqa: E731
+            sub = _take(req, idx)
             (q_r,) = self._chunks(
-                self._retract,
-                idx.size,
-                req.lane[idx],
-                sub(req.stance),
-                sub(req.goal),
-                q[idx],
-                req.q_prior[idx],
+                self._retract, idx.size, sub.lane, sub.stance, sub.goal, q[idx], sub.q_prior
             )
-            res_r = self._check_both(req.lane[idx], sub(req.stance), sub(req.also), q_r)
+            res_r = self._check_both(sub.lane, sub.stance, sub.also, q_r)
             q = np.array(q)
             q[idx] = q_r
             for field, values in zip(res, res_r, strict=True):
@@ -243,27 +253,21 @@ class Engine:
 Planner = Generator[Request, Response, object]
 
 
-def _take(req: Request, i: int) -> Request:
-    one = lambda x: jax.tree_util.tree_map(lambda a: np.asarray(a)[i : i + 1], x)  # noqa: E731
-    return req._replace(
-        lane=req.lane[i : i + 1],
-        stance=one(req.stance),
-        also=one(req.also),
-        goal=one(req.goal),
-        q_init=req.q_init[i : i + 1],
-        q_prior=req.q_prior[i : i + 1],
-    )
+def _take(req: Request, idx) -> Request:
+    """The samples ``idx`` (indices or a slice) of a request."""
+    return req._replace(**{f: _rows(getattr(req, f), idx) for f in _SAMPLE_FIELDS})
 
 
-def _empty(req: Request, nq: int, n_act: int) -> Response:
-    k = req.lane.shape[0]
+def empty_response(q: np.ndarray, n_act: int) -> Response:
+    """A response of ``len(q)`` samples none of which was evaluated."""
+    k = q.shape[0]
     return Response(
-        q=np.array(req.q_init, dtype=float),
+        q=np.array(q, dtype=float),
         feasible=np.zeros(k, dtype=bool),
         reason=np.full(k, NOT_EVALUATED),
         worst=np.full(k, -1),
         margin=np.full(k, -np.inf),
-        forces_n=np.zeros((k, 16, 3)),
+        forces_n=np.zeros((k, N_CONTACT_SLOTS, 3)),
         torques_nm=np.zeros((k, n_act)),
         evaluated=np.zeros(k, dtype=bool),
     )
@@ -271,9 +275,9 @@ def _empty(req: Request, nq: int, n_act: int) -> Response:
 
 def evaluate_sequential(engine: Engine, req: Request) -> Response:
     """One sample at a time, stopping once the request's outcome is decided."""
-    out = _empty(req, req.q_init.shape[1], engine.ctx.act_dof.size)
+    out = empty_response(req.q_init, engine.ctx.act_dof.size)
     for i in range(req.lane.shape[0]):
-        r = engine.evaluate(_take(req, i))
+        r = engine.evaluate(_take(req, slice(i, i + 1)))
         for field, value in zip(out, r, strict=True):
             field[i] = value[0]
         if (req.mode == "any" and r.feasible[0]) or (req.mode == "all" and not r.feasible[0]):
@@ -300,7 +304,7 @@ def run_batched(engine: Engine, planners: Sequence[Planner]) -> list[object]:
         # Requests of different iteration counts or flags are evaluated apart.
         groups: dict[tuple, list[int]] = {}
         for j, r in enumerate(reqs):
-            groups.setdefault((r.iters, r.retract), []).append(j)
+            groups.setdefault((r.iters, r.retract, r.also is None), []).append(j)
         responses: list[Response | None] = [None] * len(reqs)
         for members in groups.values():
             merged = _concat([reqs[j] for j in members])
@@ -336,13 +340,9 @@ def run_sequential(engine: Engine, planners: Sequence[Planner]) -> list[object]:
 def _concat(reqs: list[Request]) -> Request:
     if len(reqs) == 1:
         return reqs[0]
-    cat = lambda *xs: jax.tree_util.tree_map(lambda *a: np.concatenate(a), *xs)  # noqa: E731
-    first = reqs[0]
-    return first._replace(
-        lane=np.concatenate([r.lane for r in reqs]),
-        stance=cat(*[r.stance for r in reqs]),
-        also=cat(*[r.also for r in reqs]),
-        goal=cat(*[r.goal for r in reqs]),
-        q_init=np.concatenate([r.q_init for r in reqs]),
-        q_prior=np.concatenate([r.q_prior for r in reqs]),
+    return reqs[0]._replace(
+        **{
+            f: jax.tree_util.tree_map(lambda *a: np.concatenate(a), *(getattr(r, f) for r in reqs))
+            for f in _SAMPLE_FIELDS
+        }
     )

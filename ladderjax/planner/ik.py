@@ -29,6 +29,7 @@ import numpy as np
 from mujoco import mjx
 
 from ladderjax.feasibility.check import CheckContext, intended_pairs
+from ladderjax.feasibility.contact import axes_world, points_world
 from ladderjax.feasibility.distance import box_box_sat
 from ladderjax.feasibility.holds import MAX_CONTACTS, Stance
 from ladderjax.feasibility.pairs import pair_distances, subtree_bodies
@@ -159,9 +160,7 @@ def _stance_residual(
     m: mjx.Model, d: mjx.Data, stance: Stance, dof: np.ndarray, weight: float
 ) -> tuple[jax.Array, jax.Array]:
     """Weighted residuals (points then axes) and their Jacobians over ``dof``."""
-    body = stance.body_id  # (4,)
-    xpos, xmat = d.xpos[body], d.xmat[body]  # (4, 3), (4, 3, 3)
-    pts = xpos[:, None, :] + jnp.einsum("lij,lkj->lki", xmat, stance.point_local_m)  # (4, K, 3)
+    pts = points_world(d.xpos, d.xmat, stance)  # (4, K, 3)
     live = (stance.contact_mask & stance.active[:, None]).astype(pts.dtype)
     r_pts = (pts - stance.point_world_m) * live[..., None] * weight
 
@@ -169,11 +168,11 @@ def _stance_residual(
         jacp, jacr = mjx.jac(m, d, p, b)
         return jacp[dof], jacr[dof]  # (n_x, 3)
 
-    bodies = jnp.repeat(body, MAX_CONTACTS)
+    bodies = jnp.repeat(stance.body_id, MAX_CONTACTS)
     jp, jr = jax.vmap(jac_point)(bodies, pts.reshape(-1, 3))  # (4K, n_x, 3)
     j_pts = jp * (live.reshape(-1) * weight)[:, None, None]
 
-    axes = jnp.einsum("lij,laj->lai", xmat, stance.axis_local)  # (4, A, 3)
+    axes = axes_world(d.xmat, stance)  # (4, A, 3)
     alive = (stance.axis_mask & stance.active[:, None]).astype(pts.dtype)
     r_ax = (axes - stance.axis_world) * alive[..., None] * weight
     jr_limb = jr.reshape(4, MAX_CONTACTS, -1, 3)[:, 0]  # (4, n_x, 3): same body per limb

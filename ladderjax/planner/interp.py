@@ -15,8 +15,9 @@ from typing import TYPE_CHECKING, NamedTuple
 import numpy as np
 
 from ladderjax.feasibility.holds import Stance, stack_stances
-from ladderjax.planner.engine import Request, Response
+from ladderjax.planner.engine import N_CONTACT_SLOTS, Request, Response, empty_response
 from ladderjax.planner.holdspec import free_stance
+from ladderjax.robot.names import BODY_JOINTS
 
 if TYPE_CHECKING:
     from ladderjax.planner.descent import PlannerSettings
@@ -81,8 +82,8 @@ def interpolate(
     Returns:
         The path (``failed`` set if a midpoint was infeasible or a segment too long).
     """
-    nothing = np.zeros((16, 3))
-    zero_t = np.zeros(27)
+    nothing = np.zeros((N_CONTACT_SLOTS, 3))
+    zero_t = np.zeros(len(BODY_JOINTS))
     q = [np.asarray(k, dtype=float) for k in knots]
     seg = [*range(len(knots) - 1), len(knots) - 2]  # segment of each config (a knot: its left)
     forces = list(knot_forces) if knot_forces is not None else [nothing] * len(q)
@@ -101,7 +102,7 @@ def interpolate(
         resp = yield Request(
             lane=np.full(k, lane, dtype=np.int32),
             stance=st,
-            also=st,
+            also=None,
             goal=stack_stances([goal] * k),
             q_init=mids,
             q_prior=mids,
@@ -117,14 +118,6 @@ def interpolate(
             seg.insert(i + 1, mid_seg[j])
             forces.insert(i + 1, resp.forces_n[j])
             torques.insert(i + 1, resp.torques_nm[j])
-    resp_fail = Response(
-        q=np.stack(q),
-        feasible=np.zeros(len(q), dtype=bool),
-        reason=np.full(len(q), -1),
-        worst=np.full(len(q), -1),
-        margin=np.zeros(len(q)),
-        forces_n=np.zeros((len(q), 16, 3)),
-        torques_nm=np.zeros((len(q), 27)),
-        evaluated=np.zeros(len(q), dtype=bool),
-    )
+    # Still too coarse at the largest depth: a failure with nothing to blame.
+    resp_fail = empty_response(np.stack(q), len(BODY_JOINTS))
     return Path(q, seg, forces, torques, resp_fail)

@@ -16,7 +16,7 @@ import numpy as np
 
 from ladderjax.batch_models import compile_grid
 from ladderjax.feasibility.check import CheckSettings, make_context
-from ladderjax.feasibility.holds import Limb
+from ladderjax.feasibility.holds import Limb, sole_poses
 from ladderjax.ladder.geometry import rung_points
 from ladderjax.ladder.spec import LadderSpec
 from ladderjax.planner.descent import PlannerSettings, Problem, plan_problem
@@ -27,7 +27,7 @@ from ladderjax.planner.plan import Plan
 from ladderjax.planner.primitives import Step, layout, sequence
 from ladderjax.planner.seeds import primitive_seeds
 from ladderjax.robot.keyframe import standing_qpos
-from ladderjax.robot.names import Side, foot_site
+from ladderjax.robot.names import Side
 from ladderjax.scene import scene_spec
 from ladderjax.variants.hardware import HardwareVariant
 
@@ -42,11 +42,7 @@ def start_qpos(model: mujoco.MjModel, ladder: LadderSpec) -> np.ndarray:
     """The standing keyframe moved along x so that the sole centres are ``START_GAP_M`` behind
     rung 0's front: the robot has walked up to the ladder (walking is not planned here)."""
     q = standing_qpos(model)
-    data = mujoco.MjData(model)
-    data.qpos[:] = q
-    mujoco.mj_kinematics(model, data)
-    sides: tuple[Side, Side] = ("L", "R")
-    sole_x = 0.5 * sum(data.site(foot_site(side, "sole")).xpos[0] for side in sides)
+    sole_x = np.mean([x for x, _, _ in sole_poses(model, q).values()])
     front_x = rung_points(ladder).front_m[0, 0]
     q[0] += front_x - START_GAP_M - sole_x
     return q
@@ -54,21 +50,12 @@ def start_qpos(model: mujoco.MjModel, ladder: LadderSpec) -> np.ndarray:
 
 def start_holds(model: mujoco.MjModel, q_stand: np.ndarray) -> dict[Limb, HoldSpec]:
     """Both feet flat on the ground where the standing configuration puts them."""
-    data = mujoco.MjData(model)
-    data.qpos[:] = q_stand
-    mujoco.mj_kinematics(model, data)
-    holds: dict[Limb, HoldSpec] = {}
+    poses = sole_poses(model, q_stand)
     feet: tuple[tuple[Side, Limb], ...] = (("L", "left_foot"), ("R", "right_foot"))
-    for side, limb in feet:
-        site = data.site(foot_site(side, "sole"))
-        heading = site.xmat.reshape(3, 3)[:, 0]
-        holds[limb] = HoldSpec(
-            "ground",
-            x_m=float(site.xpos[0]),
-            y_m=float(site.xpos[1]),
-            yaw_rad=float(np.arctan2(heading[1], heading[0])),
-        )
-    return holds
+    return {
+        limb: HoldSpec("ground", x_m=poses[side][0], y_m=poses[side][1], yaw_rad=poses[side][2])
+        for side, limb in feet
+    }
 
 
 def stance_sequence(

@@ -21,6 +21,7 @@ import mujoco
 import numpy as np
 
 from ladderjax.feasibility.holds import Limb, limb_side
+from ladderjax.feasibility.pairs import subtree_bodies
 from ladderjax.ladder.geometry import rung_points
 from ladderjax.ladder.spec import LadderSpec
 from ladderjax.planner.holdspec import HoldSpec
@@ -53,17 +54,14 @@ def _avoid_geoms(model: mujoco.MjModel) -> tuple[list[str], list[str]]:
         foot = model.body(FOOT_BODY[side]).id
         feet |= {foot, int(model.body_parentid[foot])}
     robot, ladder = [], []
-    root = model.body(ROOT_BODY).id
+    robot_bodies = subtree_bodies(model, model.body(ROOT_BODY).id)
     for g in range(model.ngeom):
         name = model.geom(g).name
         body = int(model.geom_bodyid[g])
         if name.startswith("ladder"):
             ladder.append(name)
             continue
-        chain = body
-        while chain not in (0, root):
-            chain = int(model.body_parentid[chain])
-        if chain != root or body in feet or not name:
+        if body not in robot_bodies or body in feet or not name:
             continue
         bname = model.body(body).name
         if any(k in bname for k in ("HP", "KP", "AP", "Torso", "Hip", "SY", "EP", "WY")):
