@@ -4,7 +4,9 @@ Public API, one name per line (``tests/test_api.py`` imports every one).
 """
 
 import contextlib as _contextlib
+import importlib as _importlib
 import io as _io
+from typing import TYPE_CHECKING as _TYPE_CHECKING
 
 # mujoco.mjx prints "Failed to import warp" on stdout when its optional Warp backend is absent;
 # import it once here with that line swallowed, so commands print only what they report.
@@ -47,9 +49,6 @@ from .planner.plan import load_plan as load_plan
 from .planner.plan import save_plan as save_plan
 from .planner.run import build_setup as build_setup
 from .planner.run import plan_all as plan_all
-from .report import read_results as read_results
-from .report import write_report as write_report
-from .report import write_results as write_results
 from .robot.hubo import RobotBuild as RobotBuild
 from .robot.hubo import build_hubo_spec as build_hubo_spec
 from .scene import robot_spec as robot_spec
@@ -58,4 +57,24 @@ from .variants.apply import apply_variant as apply_variant
 from .variants.hardware import HardwareVariant as HardwareVariant
 from .variants.stack import StackedModel as StackedModel
 from .variants.stack import stack_models as stack_models
-from .viz import record_plan as record_plan
+
+# Reports (pandas, matplotlib) and recordings (rerun) load on first use: the planner and the
+# checks run without them (e.g. on an accelerator machine that has only JAX).
+if _TYPE_CHECKING:
+    from .report import read_results as read_results
+    from .report import write_report as write_report
+    from .report import write_results as write_results
+    from .viz import record_plan as record_plan
+
+_LAZY = {
+    "read_results": ".report",
+    "write_report": ".report",
+    "write_results": ".report",
+    "record_plan": ".viz",
+}
+
+
+def __getattr__(name: str) -> object:
+    if name in _LAZY:
+        return getattr(_importlib.import_module(_LAZY[name], __name__), name)
+    raise AttributeError(f"module 'ladderjax' has no attribute {name!r}")

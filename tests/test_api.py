@@ -10,9 +10,11 @@ import ladderjax
 
 def test_every_public_name_imports() -> None:
     tree = ast.parse(Path(ladderjax.__file__).read_text())
+    # Eager imports, and the lazy ones declared under ``if TYPE_CHECKING:`` (module __getattr__).
+    body = [*tree.body, *(n for s in tree.body if isinstance(s, ast.If) for n in s.body)]
     names = [
         alias.asname
-        for node in tree.body
+        for node in body
         if isinstance(node, ast.ImportFrom) and node.level == 1
         for alias in node.names
     ]

@@ -5,7 +5,7 @@ contacts: robot points (in the link's body frame), world points, world normals (
 the force *on the robot*) and friction coefficients. Hand on a rung: 2 contacts, the palm
 pushing down on the rung's top (normal +z) and the fingers pulling back on its far side (normal
 +x: the rung pushes the fingers away from the robot when the robot pulls); the pull contact's
-normal force counts against the hand's grip cap. Foot on a rung: 1 contact at the mid-foot point
+normal force counts against the hand's grip cap. Foot on a rung: 1 contact at the ball of the foot
 (normal +z). Foot on the ground: the four sole corners (normal +z).
 
 A hold also pins the link's orientation: up to two link axes must match world axes (a hand's
@@ -222,10 +222,10 @@ def foot_on_rung(
     mu: float | None = None,
     prefix: str = "ladder",
 ) -> Hold:
-    """A foot standing on rung ``rung``: the mid-foot point on the rung's top (normal +z);
+    """A foot standing on rung ``rung``: the ball of the foot on the rung's top (normal +z);
     the sole level and the foot pointing at the ladder (+x)."""
     pts, geom = _rung(model, ladder, rung, prefix)
-    body, mid_local, rot = _site_local(model, foot_site(side, "mid"))
+    body, mid_local, rot = _site_local(model, foot_site(side, "ball"))
     return _rung_hold(
         body,
         rot,

@@ -68,12 +68,13 @@ EXPLICIT_EXCLUSIONS: tuple[tuple[str, str], ...] = (
         for side in SIDES
         for segment in FINGER_SEGMENTS
     ),
-    # Bodies across a compound joint (axes through one point): the pelvis and the thigh
-    # (hip yaw-roll-pitch), the torso and the shoulder pitch bodies against the upper arm
-    # (shoulder pitch-roll-yaw) and the shin and
-    # the ankle roll body (pitch-roll). Their coarse hull boxes overlap at flexions the real
+    # Bodies across a compound joint (axes through one point): the pelvis and the hip yaw
+    # body against the thigh (hip yaw-roll-pitch), the torso and the shoulder pitch bodies
+    # against the upper arm (shoulder pitch-roll-yaw) and the shin and the ankle roll body
+    # (pitch-roll). Their coarse hull boxes overlap at flexions the real
     # shells clear (e.g. hip pitch past ~50 deg of the stock -85..92 deg range).
     *(("Body_Hip", f"Body_{side}HP") for side in SIDES),
+    *((f"Body_{side}HY", f"Body_{side}HP") for side in SIDES),
     *((f"Body_{side}SP", f"Body_{side}SY") for side in SIDES),
     *(("Body_Torso", f"Body_{side}SY") for side in SIDES),
     *((f"Body_{side}KP", f"Body_{side}AR") for side in SIDES),

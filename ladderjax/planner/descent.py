@@ -72,6 +72,8 @@ class PlannerSettings:
         max_depth: Largest bisection depth of a path segment.
         speed_rad_s: Joint speed limit used to time the plan.
         max_attempts: Restarts from the top before giving up (besides the cutoff).
+        repair_samples: Perturbations tried around an infeasible path midpoint.
+        repair_radius_rad: Their radius (body joints) at the last sample.
     """
 
     n_samples: int = 50
@@ -87,6 +89,8 @@ class PlannerSettings:
     max_depth: int = 7
     speed_rad_s: float = 0.5
     max_attempts: int = 1000
+    repair_samples: int = 8
+    repair_radius_rad: float = 0.1
 
 
 @dataclass(frozen=True, eq=False)
@@ -322,13 +326,7 @@ def _primitive(
         goal = stance_of({k: offset(h, prim.lift_m) for k, h in old_holds.items()})
         waypoints.append((goal, q_cur))
     if prim.via_m is not None:
-        # The via point asks for the limb's position only: its orientation follows the arm.
-        goal = stance_of(
-            {
-                k: offset(h, prim.via_m)._replace(axis_mask=np.zeros_like(h.axis_mask))
-                for k, h in chosen.items()
-            }
-        )
+        goal = stance_of({k: offset(h, prim.via_m) for k, h in chosen.items()})
         waypoints.append((goal, q_cur))
     goal = stance_of({k: offset(h, prim.approach_m) for k, h in chosen.items()})
     waypoints.append((goal, q_dest))
@@ -350,7 +348,7 @@ def _primitive(
 
     # 4. Paths between the knots.
     path = yield from interpolate(
-        problem.lane, knots, seg_stances, problem.body_qpos_adr, s, knot_f, knot_t
+        problem.lane, knots, seg_stances, problem.body_qpos_adr, s, knot_f, knot_t, rng
     )
     if path.failed is not None:
         seg_name = ["lift"] + ["swing"] * (len(knots) - 3) + ["land"]

@@ -36,6 +36,7 @@ from ladderjax.feasibility.pairs import pair_distances, subtree_bodies
 from ladderjax.robot.names import BODY_JOINTS, ROOT_JOINT
 
 N_ROOT_DOF = 6
+LIMIT_INSET_RAD = 1e-3  # the IK keeps joints this far inside their ranges
 
 
 @dataclass(frozen=True, eq=False)
@@ -146,7 +147,7 @@ def integrate(ictx: IKContext, qpos: jax.Array, dx: jax.Array) -> jax.Array:
 
 
 def clamp_to_limits(
-    ictx: IKContext, m: mjx.Model, qpos: jax.Array, inset_rad: float = 1e-3
+    ictx: IKContext, m: mjx.Model, qpos: jax.Array, inset_rad: float = LIMIT_INSET_RAD
 ) -> jax.Array:
     """Project the body joints into the variant's ranges (``inset_rad`` inside them)."""
     rng = m.jnt_range[ictx.body_jnt]
@@ -248,6 +249,30 @@ def _com_residual(
     return r, jac[:2] * weight
 
 
+def _bounded_step(
+    ictx: IKContext, m: mjx.Model, qpos: jax.Array, hess: jax.Array, grad: jax.Array
+) -> jax.Array:
+    """The LM step ``-hess^-1 grad`` with the joint limits as an active set: body joints whose
+    step would leave their range move to the bound (``LIMIT_INSET_RAD`` inside) and are held
+    there while the other unknowns are solved again, so the limit does not undo the step's
+    contact correction (clipping after the step would)."""
+    dx = -jnp.linalg.solve(hess, grad)
+    rng = m.jnt_range[ictx.body_jnt]
+    q = qpos[ictx.body_qpos_adr]
+    lo = rng[:, 0] + LIMIT_INSET_RAD - q
+    hi = rng[:, 1] - LIMIT_INSET_RAD - q
+    body = dx[N_ROOT_DOF:]
+    blocked_body = (body < lo) | (body > hi)
+    blocked = jnp.concatenate([jnp.zeros(N_ROOT_DOF, bool), blocked_body])
+    fixed = jnp.concatenate([jnp.zeros(N_ROOT_DOF), jnp.clip(body, lo, hi)])
+    fixed = jnp.where(blocked, fixed, 0.0)
+    free = (~blocked).astype(hess.dtype)
+    # Free rows: H_ff dx_f = -(g_f + H_fb dx_b); blocked rows: dx_b as fixed.
+    h2 = hess * free[:, None] * free[None, :] + jnp.diag(1.0 - free)
+    rhs = (-(grad + hess @ fixed)) * free + fixed
+    return jnp.linalg.solve(h2, rhs)
+
+
 def ik_step(
     ictx: IKContext,
     m: mjx.Model,
@@ -270,7 +295,7 @@ def ik_step(
     hess = jac.T @ jac
     grad = jac.T @ r
     n_x = ictx.dof.size
-    dx = -jnp.linalg.solve(hess + w.damping * jnp.eye(n_x), grad)
+    dx = _bounded_step(ictx, m, qpos, hess + w.damping * jnp.eye(n_x), grad)
     if w.collision > 0.0:
         # Retraction (like Iterative Constraint Enforcement): a Gauss-Newton step that drives
         # the penetration P to zero, dx = -2 P g / |g|^2 along the gradient g of P projected
@@ -281,13 +306,21 @@ def ik_step(
             return penetration(ictx, m, stance, q, w.clearance_m, w.collision_self)
 
         pen, g = jax.value_and_grad(pen_fn)(jnp.zeros(n_x, qpos.dtype))
-        jc = j1
+        # Joints at a bound that the descent direction -g pushes further out are held, as
+        # the contacts are: their unit rows join the contact Jacobian of the projection.
+        rng = m.jnt_range[ictx.body_jnt]
+        q_b = qpos[ictx.body_qpos_adr]
+        g_b = g[N_ROOT_DOF:]
+        at_lo = (q_b <= rng[:, 0] + 2.0 * LIMIT_INSET_RAD) & (g_b > 0.0)
+        at_hi = (q_b >= rng[:, 1] - 2.0 * LIMIT_INSET_RAD) & (g_b < 0.0)
+        held = jnp.concatenate([jnp.zeros(N_ROOT_DOF), (at_lo | at_hi).astype(g.dtype)])
+        jc = jnp.concatenate([j1, jnp.diag(held)])
         # The 0 * sum(dx) orders this solve after the LM one: jaxlib's CPU backend can
         # deadlock with two batched LAPACK calls in flight at once.
         reg = 1e-6 + 0.0 * jnp.sum(dx)
         g_null = g - jc.T @ jnp.linalg.solve(jc @ jc.T + reg * jnp.eye(jc.shape[0]), jc @ g)
         step = -2.0 * pen * g_null / (jnp.sum(g_null**2) + 1e-12)
-        dx = dx * (pen <= 0.0) + step * w.collision
+        dx = dx + step * w.collision * (pen > 0.0)
     norm = jnp.linalg.norm(dx)
     dx = dx * jnp.minimum(1.0, w.max_step / (norm + 1e-12))
     dx = jnp.where(jnp.all(jnp.isfinite(dx)), dx, 0.0)

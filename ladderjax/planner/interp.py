@@ -3,8 +3,11 @@
 Linear interpolation in joint space lets the supporting limbs skate, so each joint-space
 midpoint is projected back onto its segment's stance by IK (started at, and drawn to, the
 midpoint) and checked there; segments are bisected level by level (all midpoints of a level in
-one request) until no two neighbours differ by more than ``eps_rad`` in any body joint. One
-infeasible midpoint fails the path.
+one request) until no two neighbours differ by more than ``eps_rad`` in any body joint. An
+infeasible midpoint is repaired as the paper pushes waypoints into the feasible space:
+``repair_samples`` perturbations around it (radius growing to ``repair_radius_rad``) are
+projected and checked, and the feasible one closest to the midpoint takes its place; a midpoint
+that cannot be repaired fails the path.
 """
 
 from __future__ import annotations
@@ -59,6 +62,47 @@ def _gap(a: np.ndarray, b: np.ndarray, adr: np.ndarray) -> float:
     return float(np.abs(a[adr] - b[adr]).max())
 
 
+def _copy(resp: Response) -> Response:
+    return resp._replace(
+        q=np.array(resp.q), forces_n=np.array(resp.forces_n), torques_nm=np.array(resp.torques_nm)
+    )
+
+
+def _repair(
+    lane: int,
+    mid: np.ndarray,
+    stances: Stance,
+    j: int,
+    body_adr: np.ndarray,
+    s: PlannerSettings,
+    rng: np.random.Generator,
+) -> Generator[Request, Response, tuple[np.ndarray, np.ndarray, np.ndarray] | None]:
+    """A feasible configuration near an infeasible midpoint (module docstring), or None."""
+    n = s.repair_samples
+    scale = (np.arange(n) + 1) / n
+    q_init = np.repeat(mid[None], n, axis=0)
+    q_init[:, body_adr] += (
+        rng.uniform(-1, 1, (n, body_adr.size)) * s.repair_radius_rad * scale[:, None]
+    )
+    stance = Stance(*(np.repeat(np.asarray(f)[j : j + 1], n, axis=0) for f in stances))
+    resp = yield Request(
+        lane=np.full(n, lane, dtype=np.int32),
+        stance=stance,
+        also=None,
+        goal=stack_stances([free_stance()] * n),
+        q_init=q_init,
+        q_prior=np.repeat(mid[None], n, axis=0),
+        iters=s.dest_iters,
+        mode="any",
+        retract=True,
+    )
+    ok = np.flatnonzero(resp.feasible & resp.evaluated)
+    if ok.size == 0:
+        return None
+    best = int(ok[np.argmin(np.abs(resp.q[ok][:, body_adr] - mid[body_adr]).max(axis=1))])
+    return resp.q[best], resp.forces_n[best], resp.torques_nm[best]
+
+
 def interpolate(
     lane: int,
     knots: Sequence[np.ndarray],
@@ -67,6 +111,7 @@ def interpolate(
     s: PlannerSettings,
     knot_forces: Sequence[np.ndarray] | None = None,
     knot_torques: Sequence[np.ndarray] | None = None,
+    rng: np.random.Generator | None = None,
 ) -> Generator[Request, Response, Path]:
     """Interpolate through ``knots``; segment i (knots i to i+1) is checked at ``stances[i]``.
 
@@ -78,6 +123,7 @@ def interpolate(
         s: Planner settings (``eps_rad``, ``max_depth``, ``project_iters``).
         knot_forces: Contact forces of each knot (from its own check); zeros if None.
         knot_torques: Joint torques of each knot.
+        rng: Draws of the midpoint repairs (None: no repair; one infeasible midpoint fails).
 
     Returns:
         The path (``failed`` set if a midpoint was infeasible or a segment too long).
@@ -111,8 +157,15 @@ def interpolate(
             retract=True,
         )
         if not resp.feasible.all():
-            bad = int(np.flatnonzero(~resp.feasible)[0])
-            return Path(q, seg, forces, torques, resp, mid_seg[bad])
+            resp = _copy(resp)
+            for bad in np.flatnonzero(~resp.feasible).tolist():
+                fixed = None
+                if rng is not None and s.repair_samples > 0:
+                    fixed = yield from _repair(lane, mids[bad], st, bad, body_adr, s, rng)
+                if fixed is None:
+                    return Path(q, seg, forces, torques, resp, mid_seg[bad])
+                q_fix, f_fix, t_fix = fixed
+                resp.q[bad], resp.forces_n[bad], resp.torques_nm[bad] = q_fix, f_fix, t_fix
         for j, i in reversed(list(enumerate(gaps))):
             q.insert(i + 1, resp.q[j])
             seg.insert(i + 1, mid_seg[j])

@@ -35,16 +35,24 @@ log = logging.getLogger(__name__)
 Mode = Literal["batched", "sequential"]
 
 
-START_GAP_M = 0.14  # our choice: sole centres this far behind rung 0's front at the start
+# Our choices: where the robot stands when it starts (it has walked up to the ladder; walking is
+# not planned). The sole centres go HAND_REACH_M behind the mounting rung, so the arms reach it
+# without leaning, kept within [START_GAP_MIN_M, START_GAP_MAX_M] behind rung 0's front so that
+# a foot can step onto rung 0 with the knee clear of rung 1.
+HAND_REACH_M = 0.42
+START_GAP_MIN_M = 0.12
+START_GAP_MAX_M = 0.25
 
 
 def start_qpos(model: mujoco.MjModel, ladder: LadderSpec) -> np.ndarray:
-    """The standing keyframe moved along x so that the sole centres are ``START_GAP_M`` behind
-    rung 0's front: the robot has walked up to the ladder (walking is not planned here)."""
+    """The standing keyframe moved along x to the start (see ``HAND_REACH_M``)."""
     q = standing_qpos(model)
     sole_x = np.mean([x for x, _, _ in sole_poses(model, q).values()])
-    front_x = rung_points(ladder).front_m[0, 0]
-    q[0] += front_x - START_GAP_M - sole_x
+    points = rung_points(ladder)
+    front_x = points.front_m[0, 0]
+    hand_x = points.top_m[layout(ladder).hand_rung, 0]
+    target_x = np.clip(hand_x - HAND_REACH_M, front_x - START_GAP_MAX_M, front_x - START_GAP_MIN_M)
+    q[0] += target_x - sole_x
     return q
 
 

@@ -2,7 +2,7 @@
 
 For each primitive instance of the sequence, in order, mink moves the previous seed (the
 standing start first) until every hold of the destination stance is met: a ``FrameTask`` per
-held limb (the hand's push site on the rung top, the foot's mid site on the rung, the sole on
+held limb (the hand's push site on the rung top, the ball of the foot on the rung, the sole on
 the ground, each frame level and facing the ladder), a posture task toward the primitive's
 expert nominal posture, a torso orientation task, a CoM task over the feet where the support is
 the feet on the ground alone, the configuration limits and a collision-avoidance limit that
@@ -14,6 +14,7 @@ then adapt them.
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Mapping, Sequence
 
 import mink
@@ -21,16 +22,24 @@ import mujoco
 import numpy as np
 
 from ladderjax.feasibility.holds import Limb, limb_side
-from ladderjax.feasibility.pairs import subtree_bodies
+from ladderjax.feasibility.pairs import self_pairs, subtree_bodies
 from ladderjax.ladder.geometry import rung_points
 from ladderjax.ladder.spec import LadderSpec
 from ladderjax.planner.holdspec import HoldSpec
 from ladderjax.planner.primitives import Step
-from ladderjax.robot.names import FOOT_BODY, ROOT_BODY, foot_site, hand_site
+from ladderjax.robot.names import (
+    BODY_JOINTS,
+    FOOT_BODY,
+    ROOT_BODY,
+    ROOT_JOINT,
+    foot_site,
+    hand_site,
+)
 
 # Our choices, tuned on the paper's range: enough steps for the warm-started chain to converge.
 MINK_STEPS = 150
 MINK_DT = 0.05
+WAYPOINT_STEPS = 60  # mink steps toward each waypoint of the moving limbs
 POSTURE_COST = 1e-2
 COM_COST = 5.0
 TORSO_COST = 0.1  # draws the torso upright, facing the ladder
@@ -43,30 +52,61 @@ def _frame(limb: Limb, spec: HoldSpec, ladder: LadderSpec) -> tuple[str, np.ndar
     if spec.kind == "ground":
         return foot_site(side, "sole"), np.array([spec.x_m, spec.y_m, 0.0]), spec.yaw_rad
     top = rung_points(ladder).top_m[spec.rung] + np.array([0.0, spec.y_m, 0.0])
-    site = hand_site(side, "push") if limb.endswith("hand") else foot_site(side, "mid")
+    site = hand_site(side, "push") if limb.endswith("hand") else foot_site(side, "ball")
     return site, top, 0.0
 
 
-def _avoid_geoms(model: mujoco.MjModel) -> tuple[list[str], list[str]]:
-    """Robot geoms kept off the ladder (legs above the feet, torso) and the ladder's geoms."""
+def avoid_pairs(model: mujoco.MjModel) -> list[tuple[list[str], list[str]]]:
+    """Geom groups kept apart in the seeds: the legs above the feet, the torso and the arms
+    against the ladder; and the self collisions the climbing postures invite (one leg against
+    the other, the elbows and hands against the torso, the hands against the thighs)."""
     feet = set()
     for side in "LR":
         foot = model.body(FOOT_BODY[side]).id
         feet |= {foot, int(model.body_parentid[foot])}
-    robot, ladder = [], []
+    ladder = [
+        model.geom(g).name for g in range(model.ngeom) if model.geom(g).name.startswith("ladder")
+    ]
     robot_bodies = subtree_bodies(model, model.body(ROOT_BODY).id)
+    robot = []
     for g in range(model.ngeom):
-        name = model.geom(g).name
         body = int(model.geom_bodyid[g])
-        if name.startswith("ladder"):
-            ladder.append(name)
-            continue
+        name = model.geom(g).name
         if body not in robot_bodies or body in feet or not name:
             continue
         bname = model.body(body).name
         if any(k in bname for k in ("HP", "KP", "AP", "Torso", "Hip", "SY", "EP", "WY")):
             robot.append(name)
-    return robot, ladder
+    legs = {side: set(subtree_bodies(model, model.body(f"Body_{side}HY").id)) for side in "LR"}
+    arms = {side: set(subtree_bodies(model, model.body(f"Body_{side}EP").id)) for side in "LR"}
+    hands = {side: set(subtree_bodies(model, model.body(f"Body_{side}WP").id)) for side in "LR"}
+    torso = {model.body(ROOT_BODY).id, model.body("Body_Hip").id}
+    thighs = {model.body(f"Body_{s}HP").id for s in "LR"}
+    groups = [
+        (legs["L"], legs["R"]),
+        (torso, arms["L"] | arms["R"]),
+        (hands["L"] | hands["R"], thighs),
+        (legs["L"], legs["L"]),
+        (legs["R"], legs["R"]),
+    ]
+    # The check's self pairs (pairs that touch at rest are not among them) in these groups.
+    checked = self_pairs(model)
+    body = model.geom_bodyid
+    pairs: list[tuple[list[str], list[str]]] = [(robot, ladder)]
+    for g1, g2 in zip(checked.geom1.tolist(), checked.geom2.tolist(), strict=True):
+        b1, b2 = int(body[g1]), int(body[g2])
+        if any((b1 in a and b2 in b) or (b2 in a and b1 in b) for a, b in groups):
+            pairs.append(([model.geom(g1).name], [model.geom(g2).name]))
+    return pairs
+
+
+def _mink_model(model: mujoco.MjModel) -> mujoco.MjModel:
+    """A copy of the scene whose robot geoms pass mink's contype/conaffinity filter against
+    each other too (the scene leaves robot-robot contacts to the planner's own check)."""
+    out = copy.deepcopy(model)
+    robot = np.isin(out.geom_bodyid, sorted(subtree_bodies(model, model.body(ROOT_BODY).id)))
+    out.geom_contype[robot] |= out.geom_conaffinity[robot]
+    return out
 
 
 def _nominal(model: mujoco.MjModel, q: np.ndarray, joints: Mapping[str, float]) -> np.ndarray:
@@ -74,6 +114,48 @@ def _nominal(model: mujoco.MjModel, q: np.ndarray, joints: Mapping[str, float]) 
     for name, value in joints.items():
         out[model.joint(name).qposadr[0]] = value
     return out
+
+
+def _tasks(
+    model: mujoco.MjModel,
+    ladder: LadderSpec,
+    step: Step,
+    stance: Mapping[Limb, HoldSpec],
+    q_now: np.ndarray,
+    moving: Mapping[str, np.ndarray],
+) -> list[mink.Task]:
+    """mink tasks toward ``stance``, with the limbs in ``moving`` sent to those points (a
+    waypoint, position only) instead of their holds."""
+    tasks: list[mink.Task] = []
+    for limb, spec in stance.items():
+        site, pos, yaw = _frame(limb, spec, ladder)
+        waypoint = moving.get(limb)
+        task = mink.FrameTask(
+            site, "site", position_cost=1.0, orientation_cost=0.5 if waypoint is None else 0.05
+        )
+        rot = mink.SO3.from_rpy_radians(0.0, 0.0, yaw)
+        task.set_target(
+            mink.SE3.from_rotation_and_translation(rot, pos if waypoint is None else waypoint)
+        )
+        tasks.append(task)
+    ground = [
+        _frame(limb, spec, ladder)[1]
+        for limb, spec in stance.items()
+        if spec.kind == "ground" and limb not in step.primitive.limbs
+    ]
+    if len(ground) == len(stance) - len(step.primitive.limbs) and ground:
+        # Supported by the feet on the ground alone (the mount): the moved limbs must be
+        # able to let go, so the CoM goes over the feet.
+        com = mink.ComTask(cost=np.array([COM_COST, COM_COST, 0.0]))
+        com.set_target(np.mean(ground, axis=0))
+        tasks.append(com)
+    torso = mink.FrameTask(ROOT_BODY, "body", position_cost=0.0, orientation_cost=TORSO_COST)
+    torso.set_target(mink.SE3.from_rotation_and_translation(mink.SO3.identity(), np.zeros(3)))
+    tasks.append(torso)
+    posture = mink.PostureTask(model, cost=POSTURE_COST)
+    posture.set_target(_nominal(model, q_now, step.primitive.nominal_rad))
+    tasks.append(posture)
+    return tasks
 
 
 def primitive_seeds(
@@ -97,45 +179,44 @@ def primitive_seeds(
     Returns:
         (len(steps), nq) seeds.
     """
+    model = _mink_model(model)
     cfg = mink.Configuration(model, np.array(q_start))
-    robot, ladder_geoms = _avoid_geoms(model)
     limits = [
         mink.ConfigurationLimit(model),
         mink.CollisionAvoidanceLimit(
             model,
-            [(robot, ladder_geoms)],
+            avoid_pairs(model),
             minimum_distance_from_collisions=LEG_CLEARANCE_M,
             collision_detection_distance=0.05,
         ),
     ]
+    moved = {int(model.joint(ROOT_JOINT).id)} | {int(model.joint(j).id) for j in BODY_JOINTS}
+    fixed_dof = np.array(
+        [int(model.dof_jntid[i]) not in moved for i in range(model.nv)], dtype=bool
+    )
     seeds = []
+    prev: Mapping[Limb, HoldSpec] = {}
     for step, stance in zip(steps, holds, strict=True):
-        tasks: list[mink.Task] = []
-        for limb, spec in stance.items():
-            site, pos, yaw = _frame(limb, spec, ladder)
-            task = mink.FrameTask(site, "site", position_cost=1.0, orientation_cost=0.5)
-            rot = mink.SO3.from_rpy_radians(0.0, 0.0, yaw)
-            task.set_target(mink.SE3.from_rotation_and_translation(rot, pos))
-            tasks.append(task)
-        ground = [
-            _frame(limb, spec, ladder)[1]
-            for limb, spec in stance.items()
-            if spec.kind == "ground" and limb not in step.primitive.limbs
-        ]
-        if len(ground) == len(stance) - len(step.primitive.limbs) and ground:
-            # Supported by the feet on the ground alone (the mount): the moved limbs must be
-            # able to let go, so the CoM goes over the feet.
-            com = mink.ComTask(cost=np.array([COM_COST, COM_COST, 0.0]))
-            com.set_target(np.mean(ground, axis=0))
-            tasks.append(com)
-        torso = mink.FrameTask(ROOT_BODY, "body", position_cost=0.0, orientation_cost=TORSO_COST)
-        torso.set_target(mink.SE3.from_rotation_and_translation(mink.SO3.identity(), np.zeros(3)))
-        tasks.append(torso)
-        posture = mink.PostureTask(model, cost=POSTURE_COST)
-        posture.set_target(_nominal(model, cfg.q, step.primitive.nominal_rad))
-        tasks.append(posture)
-        for _ in range(n_steps):
-            vel = mink.solve_ik(cfg, tasks, MINK_DT, "daqp", damping=1e-3, limits=limits)
-            cfg.integrate_inplace(vel, MINK_DT)
+        prim = step.primitive
+        # The moving limbs go through the primitive's waypoints (lift-off, via, approach),
+        # held there for a few steps, so the seed comes from above the rung, not through it.
+        targets: list[tuple[Mapping[str, np.ndarray], int]] = []
+        old = {limb: _frame(limb, prev[limb], ladder)[1] for limb in prim.limbs if limb in prev}
+        new = {limb: _frame(limb, stance[limb], ladder)[1] for limb in prim.limbs}
+        if prim.lift_m is not None and old:
+            targets.append(({k: v + prim.lift_m for k, v in old.items()}, WAYPOINT_STEPS))
+        if prim.via_m is not None:
+            targets.append(({k: v + prim.via_m for k, v in new.items()}, WAYPOINT_STEPS))
+        targets.append(({k: v + prim.approach_m for k, v in new.items()}, WAYPOINT_STEPS))
+        targets.append(({}, n_steps))
+        for moving, steps_here in targets:
+            tasks = _tasks(model, ladder, step, stance, cfg.q, moving)
+            for _ in range(steps_here):
+                vel = mink.solve_ik(cfg, tasks, MINK_DT, "daqp", damping=1e-3, limits=limits)
+                # Only the root and the body joints move (the planner's IK moves no more);
+                # the fingers keep the start's values (mink knows nothing of their coupling).
+                vel[fixed_dof] = 0.0
+                cfg.integrate_inplace(vel, MINK_DT)
         seeds.append(np.array(cfg.q))
+        prev = stance
     return np.stack(seeds)

@@ -8,7 +8,8 @@ the bottom face), axis-aligned with the ankle-roll body; the left foot mirrors t
 Ground contact uses four sole corners: the largest axis-aligned rectangle whose heel corners are
 the sole polygon's heel-chamfer vertices and whose toe corners lie inside the polygon's toe
 chamfers (so the four points are on the real sole: a conservative support polygon). A rung is
-stood on with the mid-foot point, the centre of the sole's bounding box.
+stood on with the ball of the foot (``BALL_FROM_TOE_M`` behind the toe on the sole's centre
+line), as people climb; the mid-foot point is the centre of the sole's bounding box.
 """
 
 from __future__ import annotations
@@ -30,6 +31,12 @@ class SoleGeometry(NamedTuple):
     box_half_m: np.ndarray  # (3,)
     corners_m: np.ndarray  # (4, 3): heel-out, heel-in, toe-out, toe-in; z = 0
     mid_m: np.ndarray  # (3,) z = 0
+    ball_m: np.ndarray  # (3,) z = 0: the ball of the foot, which stands on a rung
+
+
+# Our choice: a climber stands on a rung with the ball of the foot, this far behind the toe
+# (the ankle then sits ~9 cm behind the rung, which keeps the shin clear of the rung above).
+BALL_FROM_TOE_M = 0.05
 
 
 def _toe_x_at(polygon: np.ndarray, y: float) -> float:
@@ -59,9 +66,13 @@ def sole_geometry(side: Side) -> SoleGeometry:
     rect = np.array([[x_heel, y_out], [x_heel, y_in], [x_toe, y_out], [x_toe, y_in]])
     corners = np.column_stack([rect + ankle[:2], np.zeros(4)])
     mid = np.array([centre[0], centre[1], 0.0])
+    ball = np.array(
+        [_toe_x_at(poly, centre[1] - ankle[1]) + ankle[0] - BALL_FROM_TOE_M, centre[1], 0.0]
+    )
     if side == "L":
-        centre, corners, mid = centre * [1, -1, 1], corners * [1, -1, 1], mid * [1, -1, 1]
-    return SoleGeometry(centre, half, corners, mid)
+        flip = np.array([1, -1, 1])
+        centre, corners, mid, ball = centre * flip, corners * flip, mid * flip, ball * flip
+    return SoleGeometry(centre, half, corners, mid, ball)
 
 
 def add_sole(foot: mujoco.MjsBody, side: Side, mass_scale: float) -> None:
@@ -84,6 +95,9 @@ def add_sole(foot: mujoco.MjsBody, side: Side, mass_scale: float) -> None:
         foot.add_site(name=foot_site(side, i), pos=corner, size=[0.005, 0, 0], rgba=[1, 0.5, 0, 1])
     foot.add_site(
         name=foot_site(side, "mid"), pos=sole.mid_m, size=[0.006, 0, 0], rgba=[1, 0, 0, 1]
+    )
+    foot.add_site(
+        name=foot_site(side, "ball"), pos=sole.ball_m, size=[0.006, 0, 0], rgba=[1, 0, 1, 1]
     )
     foot.add_site(
         name=foot_site(side, "sole"), pos=sole.mid_m, size=[0.004, 0, 0], rgba=[0, 0, 1, 1]

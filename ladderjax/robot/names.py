@@ -73,8 +73,9 @@ def hand_site(side: Side, which: Literal["push", "pull", "grasp"]) -> str:
     return f"{side.lower()}hand_{which}"
 
 
-def foot_site(side: Side, which: Literal["mid", "sole"] | int) -> str:
-    """Foot sites: ``mid`` (mid-foot point that stands on a rung), ``sole`` (sole centre frame),
+def foot_site(side: Side, which: Literal["mid", "ball", "sole"] | int) -> str:
+    """Foot sites: ``ball`` (the ball of the foot, which stands on a rung), ``mid`` (mid-foot
+    point), ``sole`` (sole centre frame),
     or a sole corner index 0..3 (heel-out, heel-in, toe-out, toe-in) for ground contact."""
     if isinstance(which, int):
         return f"{side.lower()}foot_corner{which}"

@@ -52,6 +52,7 @@
                       <site name="rfoot_corner2" pos="0.0298175 -0.0719 0" rgba="1 0.5 0 1"/>
                       <site name="rfoot_corner3" pos="0.0298175 0.0619 0" rgba="1 0.5 0 1"/>
                       <site name="rfoot_mid" size="0.006" pos="-0.040479 -0.005 0" rgba="1 0 0 1"/>
+                      <site name="rfoot_ball" size="0.006" pos="0.020521 -0.005 0" rgba="1 0 1 1"/>
                       <site name="rfoot_sole" size="0.004" pos="-0.040479 -0.005 0" rgba="0 0 1 1"/>
                     </body>
                   </body>
@@ -97,6 +98,7 @@
                       <site name="lfoot_corner2" pos="0.0298175 0.0719 0" rgba="1 0.5 0 1"/>
                       <site name="lfoot_corner3" pos="0.0298175 -0.0619 0" rgba="1 0.5 0 1"/>
                       <site name="lfoot_mid" size="0.006" pos="-0.040479 0.005 0" rgba="1 0 0 1"/>
+                      <site name="lfoot_ball" size="0.006" pos="0.020521 0.005 0" rgba="1 0 1 1"/>
                       <site name="lfoot_sole" size="0.004" pos="-0.040479 0.005 0" rgba="0 0 1 1"/>
                     </body>
                   </body>

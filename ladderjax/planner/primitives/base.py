@@ -21,8 +21,8 @@ from ladderjax.ladder.spec import LadderSpec
 from ladderjax.planner.holdspec import HoldSpec
 
 # Our choices (the paper's expert values are not published).
-HAND_HEIGHT_M = 0.95  # mounting: the hands take the rung whose top is nearest this height
-HAND_Y_M = 0.12  # hands at +-12 cm from the ladder's centre line (forearms clear the stringers)
+HAND_HEIGHT_M = 0.85  # mounting: the hands take the rung whose top is nearest this height
+HAND_Y_M = 0.17  # hands at +-17 cm: the arms nearly parallel, elbows clear of the chest
 FOOT_Y_M = 0.10  # feet at +-10 cm
 
 
@@ -113,8 +113,12 @@ def stepping_posture(stepping: str, standing: str) -> dict[str, float]:
     }
 
 
-HAND_LIFT_M = (-0.06, 0.0, 0.06)
-HAND_APPROACH_M = (-0.08, 0.0, 0.08)
+# An open hand on a rung spans ~9.4 cm either side of the rung's centre (fingers forward over
+# it, thumb behind), so a hand rises well behind the next rung (via), crosses over it high
+# enough for the fingertips (approach, nearly above the hold) and comes down onto it.
+HAND_LIFT_M = (-0.04, 0.0, 0.06)
+HAND_VIA_M = (-0.15, 0.0, 0.03)
+HAND_APPROACH_M = (-0.02, 0.0, 0.07)
 FOOT_LIFT_M = (-0.10, 0.0, 0.04)
 FOOT_APPROACH_M = (-0.12, 0.0, 0.06)
 
@@ -141,4 +145,5 @@ def one_limb(
         nominal_rad=LADDER_POSTURE_RAD if nominal_rad is None else nominal_rad,
         lift_m=lift_m,
         approach_m=HAND_APPROACH_M if hand else FOOT_APPROACH_M,
+        via_m=HAND_VIA_M if hand else None,
     )

@@ -1,7 +1,16 @@
 """placeHands: from standing on the ground, both hands onto the mounting rung."""
 
 from ladderjax.planner.holdspec import HoldSpec
-from ladderjax.planner.primitives.base import HAND_APPROACH_M, Layout, Primitive, lateral
+from ladderjax.planner.primitives.base import (
+    HAND_APPROACH_M,
+    Layout,
+    Primitive,
+    lateral,
+)
+
+# From the sides, the hands come up in front of the chest well behind the ladder (the fingers
+# clear the stringers' back faces by ~10 cm), then cross over the rung.
+PLACE_HANDS_VIA_M = (-0.25, 0.0, 0.0)
 
 
 def _target(lay: Layout, cycle: int) -> dict:
@@ -19,5 +28,5 @@ PLACE_HANDS = Primitive(
     nominal_rad={"RHP": -0.5, "LHP": -0.5, "RKP": 0.5, "LKP": 0.5, "RSP": -1.3, "LSP": -1.3},
     lift_m=None,
     approach_m=HAND_APPROACH_M,
-    via_m=(-0.15, 0.0, -0.12),
+    via_m=PLACE_HANDS_VIA_M,
 )

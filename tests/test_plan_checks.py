@@ -1,0 +1,129 @@
+"""Output plans checked independently of the planner that made them.
+
+Oracles: the feasibility check re-run from a fresh context on every configuration of a plan at
+the stance the plan says it is feasible at; MuJoCo's C engine for the contacts (robot points
+where the holds put them, pinned axes aligned) and for collisions (``mj_geomDistance`` of every
+environment pair the stance does not intend and every checked self pair); the plan's own
+arrays for continuity (no body joint moves more than the planner's resolution between
+consecutive configurations). Both execution modes (batched, sequential) are checked, and the
+same seed must give the same plan.
+
+The plans here are whatever the planner reaches on a stock-robot ladder within a fixed number
+of attempts (deterministic: no wall-clock cutoff binds); the test requires at least the first
+primitive planned, so that there is a path to check.
+"""
+
+from __future__ import annotations
+
+import jax.numpy as jnp
+import mujoco
+import numpy as np
+import pytest
+from mujoco import mjx
+
+from ladderjax.feasibility.check import batched_check, intended_pairs, make_context
+from ladderjax.feasibility.holds import Stance
+from ladderjax.ladder.spec import LadderSpec
+from ladderjax.planner.descent import PlannerSettings
+from ladderjax.planner.plan import Plan
+from ladderjax.planner.run import build_setup, plan_all
+from ladderjax.robot.names import BODY_JOINTS
+from ladderjax.variants.hardware import HardwareVariant
+
+LADDER = LadderSpec(incline_deg=75.0, rung_spacing_m=0.25)
+SETTINGS = PlannerSettings(n_samples=16, time_limit_s=1e4, rungs=1, seed=0, max_attempts=2)
+
+
+@pytest.fixture(scope="module")
+def planned():
+    setup = build_setup([LADDER], [HardwareVariant()], SETTINGS, batch=16)
+    (batched,) = plan_all(setup, SETTINGS, "batched")
+    (again,) = plan_all(setup, SETTINGS, "batched")
+    (sequential,) = plan_all(setup, SETTINGS, "sequential")
+    return setup.problems[0].model, {"batched": batched, "sequential": sequential}, again
+
+
+def _stance(plan: Plan, i: int) -> Stance:
+    return Stance(*(np.asarray(f)[plan.stance_id[i]] for f in plan.stances))
+
+
+@pytest.mark.parametrize("mode", ["batched", "sequential"])
+def test_plan_recheck_feasible(planned, mode) -> None:
+    model, plans, _ = planned
+    plan = plans[mode]
+    assert plan.n_planned >= 1, plan.summary()
+    assert plan.qpos.shape[0] > 2
+    ctx = make_context(model)
+    check = batched_check(ctx)
+    stances = Stance(*(np.asarray(f)[plan.stance_id] for f in plan.stances))
+    res = check(mjx.put_model(model), stances, jnp.asarray(plan.qpos))
+    feasible = np.asarray(res.feasible)
+    assert feasible.all(), np.flatnonzero(~feasible)
+    assert np.isfinite(plan.forces_n).all() and np.isfinite(plan.torques_nm).all()
+
+
+@pytest.mark.parametrize("mode", ["batched", "sequential"])
+def test_plan_in_mujoco_c(planned, mode) -> None:
+    """Contacts within the check's tolerance and no unintended penetration, in MuJoCo C."""
+    model, plans, _ = planned
+    plan = plans[mode]
+    ctx = make_context(model)
+    tol_m, tol_rad = ctx.settings.contact_tol_m, ctx.settings.contact_tol_rad
+    data = mujoco.MjData(model)
+    env = ctx.env_pairs
+    worst_contact, worst_axis, worst_env, worst_self = 0.0, 0.0, np.inf, np.inf
+    fromto = np.zeros(6)
+    for i in range(plan.qpos.shape[0]):
+        st = _stance(plan, i)
+        data.qpos[:] = plan.qpos[i]
+        mujoco.mj_kinematics(model, data)
+        for limb in range(4):
+            if not st.active[limb]:
+                continue
+            b = int(st.body_id[limb])
+            rot = data.xmat[b].reshape(3, 3)
+            for k in np.flatnonzero(st.contact_mask[limb]):
+                p = data.xpos[b] + rot @ st.point_local_m[limb, k]
+                worst_contact = max(
+                    worst_contact, float(np.linalg.norm(p - st.point_world_m[limb, k]))
+                )
+            for a in np.flatnonzero(st.axis_mask[limb]):
+                c = float(
+                    np.clip(np.dot(rot @ st.axis_local[limb, a], st.axis_world[limb, a]), -1, 1)
+                )
+                worst_axis = max(worst_axis, float(np.arccos(c)))
+        intended = np.asarray(intended_pairs(ctx, st))
+        for j in np.flatnonzero(~intended):
+            d = mujoco.mj_geomDistance(
+                model, data, int(env.geom1[j]), int(env.geom2[j]), 0.01, fromto
+            )
+            worst_env = min(worst_env, d)
+        if i % 4 == 0:  # self pairs on every 4th configuration (3k pairs each)
+            for g1, g2 in zip(ctx.self_pairs.geom1, ctx.self_pairs.geom2, strict=True):
+                d = mujoco.mj_geomDistance(model, data, int(g1), int(g2), 0.01, fromto)
+                worst_self = min(worst_self, d)
+    assert worst_contact <= tol_m + 1e-9
+    assert worst_axis <= tol_rad + 1e-9
+    # MuJoCo's distances are exact when apart; a negative one is a penetration it sees.
+    assert worst_env > -1e-4
+    assert worst_self > -1e-4
+
+
+@pytest.mark.parametrize("mode", ["batched", "sequential"])
+def test_plan_paths_are_continuous(planned, mode) -> None:
+    model, plans, _ = planned
+    plan = plans[mode]
+    adr = np.array([model.joint(j).qposadr[0] for j in BODY_JOINTS])
+    step = np.abs(np.diff(plan.qpos[:, adr], axis=0)).max(axis=1)
+    assert step.max() <= SETTINGS.eps_rad + 1e-9
+    assert np.all(np.diff(plan.t_s) >= 0.0)
+    # The root moves little between neighbours too (no teleport of the floating base).
+    assert np.linalg.norm(np.diff(plan.qpos[:, :3], axis=0), axis=1).max() < 0.05
+
+
+def test_same_seed_same_plan(planned) -> None:
+    _, plans, again = planned
+    plan = plans["batched"]
+    assert again.primitives == plan.primitives
+    np.testing.assert_array_equal(again.qpos, plan.qpos)
+    np.testing.assert_array_equal(again.stance_id, plan.stance_id)
