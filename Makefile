@@ -1,5 +1,5 @@
 # Two commands for a fresh machine (see README.md):
-#   make run    install the package and run the embedded default job
+#   make run    install the package, run the default sweep and report it (runs/default)
 #   make test   install the package with its test tools and run the test suite
 PYTHON ?= python3
 VENV ?= .venv
@@ -7,8 +7,10 @@ BIN := $(VENV)/bin
 
 .PHONY: run test lint export clean
 
+# The default sweep (see README.md, "Sweeps"); --resume continues an interrupted one.
 run: $(VENV)/.installed-run
-	$(BIN)/ladderjax summary --out runs/default
+	$(BIN)/ladderjax sweep --out runs/default --resume
+	$(BIN)/ladderjax report runs/default
 
 test: $(VENV)/.installed-test
 	$(BIN)/pytest -q

@@ -7,6 +7,7 @@ Commands:
     plan      Plan one ladder for one hardware variant; write the plan (.npz + .json) and
               optionally a rerun recording.
     report    Heatmaps, failure attribution and summary.md of a results table.
+    sweep     Plan every (hardware variant, ladder, seed) of a grid into a results table.
 """
 
 from __future__ import annotations
@@ -21,6 +22,13 @@ from ladderjax.errors import ConfigError, LadderjaxError, field_error
 
 DEFAULT_VARIANTS = Path("configs/hardware.yaml")
 DEFAULT_LADDERS = Path("sweeps/default.yaml")
+# The default sweep's planner settings: small, so that it finishes in minutes on a 2-core CPU
+# (the paper's are 50 samples and a 60 s cutoff).
+SWEEP_SAMPLES = 8
+SWEEP_TIME_LIMIT_S = 60.0
+SWEEP_MAX_ATTEMPTS = 2
+SWEEP_BATCH = 32
+JAX_CACHE_DIR = Path.home() / ".cache" / "ladderjax" / "jax"
 
 
 def _progress(done: int, total: int) -> None:
@@ -140,6 +148,92 @@ def _cmd_report(args: argparse.Namespace) -> int:
     return 0
 
 
+def _configure_jax(device: str | None) -> None:
+    """float64 (the equilibrium LP), JAX's persistent compilation cache, the device."""
+    import jax
+
+    jax.config.update("jax_enable_x64", True)
+    if jax.config.jax_compilation_cache_dir is None:  # JAX_COMPILATION_CACHE_DIR wins
+        jax.config.update("jax_compilation_cache_dir", str(JAX_CACHE_DIR))
+        jax.config.update("jax_persistent_cache_min_compile_time_secs", 1.0)
+    if device is not None:
+        jax.config.update("jax_platforms", {"cpu": "cpu", "gpu": "cuda"}[device])
+        try:
+            jax.devices()
+        except Exception as e:  # RuntimeError, or an AssertionError when no backend is left
+            reason = " ".join(str(e).split())[:120] or f"no {device} backend"
+            raise field_error(
+                ConfigError, "--device", device, f"a device JAX can use here ({reason})"
+            ) from None
+
+
+def _check_flags(args: argparse.Namespace) -> None:
+    for flag, value, lo in (
+        ("--seeds", args.seeds, 1),
+        ("--chunk", args.chunk, 1),
+        ("--samples", args.samples, 1),
+        ("--rungs", args.rungs, 0),
+        ("--max-attempts", args.max_attempts, 1),
+        ("--batch", args.batch, 1),
+    ):
+        if value < lo:
+            raise field_error(ConfigError, flag, value, f"an integer >= {lo}")
+    if not args.time_limit > 0:
+        raise field_error(ConfigError, "--time-limit", args.time_limit, "a number > 0")
+
+
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    _check_flags(args)
+    _configure_jax(args.device)
+    from ladderjax.planner.descent import PlannerSettings
+    from ladderjax.report.table import column, read_results
+    from ladderjax.sweep import PAPER_VARIANTS, ProgressBar, load_sweep, run_sweep
+
+    variants_file = DEFAULT_VARIANTS if args.variants is None else args.variants
+    names = args.variant
+    if names is None and args.variants is None:
+        names = list(PAPER_VARIANTS)
+    settings = PlannerSettings(
+        n_samples=args.samples,
+        time_limit_s=args.time_limit,
+        rungs=args.rungs,
+        max_attempts=args.max_attempts,
+    )
+    spec = load_sweep(variants_file, args.ladders, names, range(args.seeds), settings)
+    record = {
+        "variants_file": variants_file,
+        "ladders_file": args.ladders,
+        "execution": {"chunk": args.chunk, "batch": args.batch, "device": args.device},
+    }
+    print(
+        f"sweep: {len(spec.variants)} variants x {len(spec.ladders)} ladders x "
+        f"{len(spec.seeds)} seeds = {spec.n_problems} problems -> {args.out}"
+    )
+    bar = ProgressBar()
+    try:
+        result = run_sweep(
+            spec,
+            args.out,
+            chunk_size=args.chunk,
+            batch=args.batch,
+            resume=args.resume,
+            record=record,
+            progress=bar,
+        )
+    finally:
+        bar.close()
+    table = read_results(result.results_parquet)
+    n_full = int(column(table, "fully_solved").to_numpy().sum())
+    n_mounted = int(column(table, "mounted").to_numpy().sum())
+    print(
+        f"{result.n_rows} rows ({result.n_planned} planned now, {result.n_resumed} resumed): "
+        f"{n_full} fully solved, {n_mounted} mounted"
+    )
+    print(f"wrote {result.results_parquet}, {result.results_csv}, plans in {args.out}/plans/")
+    print(f"done in {result.wall_s:.1f} s")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``ladderjax`` command."""
     parser = argparse.ArgumentParser(
@@ -185,6 +279,76 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-difference", action="store_true", help="omit the difference heatmaps")
     p.add_argument("--annotate", action="store_true", help="write each heatmap cell's value")
     p.set_defaults(func=_cmd_report)
+    p = sub.add_parser(
+        "sweep",
+        help="plan every (variant, ladder, seed) of a grid into a results table",
+        description=(
+            "Plan every (hardware variant, ladder, seed) and write OUT/results.parquet and "
+            ".csv (one row per problem), the plans and OUT/resolved_config.json. With no "
+            "arguments: the embedded default, sweeps/default.yaml (4 ladders) x the paper's 4 "
+            "variants of configs/hardware.yaml (stock, legpitch+10, knees-1.5cm, "
+            "legpitch+10_knees-1.5cm), 1 seed, 8 samples, 2 attempts, a 60 s cutoff: about 4 "
+            "minutes on a 2-core CPU, half of it compiling. Rows are committed chunk by chunk; "
+            "--resume continues a killed sweep."
+        ),
+    )
+    p.add_argument(
+        "--variants",
+        type=Path,
+        default=None,
+        help=f"hardware variants YAML (default {DEFAULT_VARIANTS}, its 4 paper variants)",
+    )
+    p.add_argument(
+        "--variant",
+        action="append",
+        default=None,
+        metavar="NAME",
+        help="run this variant (repeatable; default: every variant of --variants, or the 4 "
+        "paper variants when --variants is not given)",
+    )
+    p.add_argument("--ladders", type=Path, default=DEFAULT_LADDERS, help="ladder grid YAML")
+    p.add_argument("--out", type=Path, default=Path("runs/default"), help="results folder")
+    p.add_argument(
+        "--seeds", type=int, default=1, help="planner seeds 0..K-1 (default %(default)s)"
+    )
+    p.add_argument(
+        "--device", choices=["cpu", "gpu"], default=None, help="JAX device (default: JAX's)"
+    )
+    p.add_argument("--resume", action="store_true", help="continue the sweep in --out")
+    p.add_argument(
+        "--chunk",
+        type=int,
+        default=4,
+        help="problems planned and saved together (default %(default)s)",
+    )
+    p.add_argument(
+        "--samples",
+        type=int,
+        default=SWEEP_SAMPLES,
+        help="samples per inner step (default %(default)s)",
+    )
+    p.add_argument(
+        "--time-limit",
+        type=float,
+        default=SWEEP_TIME_LIMIT_S,
+        help="cutoff per problem, s (default %(default)s)",
+    )
+    p.add_argument(
+        "--rungs", type=int, default=1, help="climbing cycles after mounting (1: all 7 primitives)"
+    )
+    p.add_argument(
+        "--max-attempts",
+        type=int,
+        default=SWEEP_MAX_ATTEMPTS,
+        help="restarts per problem (default %(default)s)",
+    )
+    p.add_argument(
+        "--batch",
+        type=int,
+        default=SWEEP_BATCH,
+        help="samples per compiled call (default %(default)s)",
+    )
+    p.set_defaults(func=_cmd_sweep)
     return parser
 
 

@@ -5,8 +5,8 @@ the stance the plan says it is feasible at; MuJoCo's C engine for the contacts (
 where the holds put them, pinned axes aligned) and for collisions (``mj_geomDistance`` of every
 environment pair the stance does not intend and every checked self pair); the plan's own
 arrays for continuity (no body joint moves more than the planner's resolution between
-consecutive configurations). Both execution modes (batched, sequential) are checked, and the
-same seed must give the same plan.
+consecutive configurations). Both execution modes (batched, sequential) are checked (same seed
+-> same plan is tested in tests/test_planner.py).
 
 The plans here are whatever the planner reaches on a stock-robot ladder within a fixed number
 of attempts (deterministic: no wall-clock cutoff binds); the test requires at least the first
@@ -38,9 +38,8 @@ SETTINGS = PlannerSettings(n_samples=16, time_limit_s=1e4, rungs=1, seed=0, max_
 def planned():
     setup = build_setup([LADDER], [HardwareVariant()], SETTINGS, batch=16)
     (batched,) = plan_all(setup, SETTINGS, "batched")
-    (again,) = plan_all(setup, SETTINGS, "batched")
     (sequential,) = plan_all(setup, SETTINGS, "sequential")
-    return setup.problems[0].model, {"batched": batched, "sequential": sequential}, again
+    return setup.problems[0].model, {"batched": batched, "sequential": sequential}
 
 
 def _stance(plan: Plan, i: int) -> Stance:
@@ -49,7 +48,7 @@ def _stance(plan: Plan, i: int) -> Stance:
 
 @pytest.mark.parametrize("mode", ["batched", "sequential"])
 def test_plan_recheck_feasible(planned, mode) -> None:
-    model, plans, _ = planned
+    model, plans = planned
     plan = plans[mode]
     assert plan.n_planned >= 1, plan.summary()
     assert plan.qpos.shape[0] > 2
@@ -65,7 +64,7 @@ def test_plan_recheck_feasible(planned, mode) -> None:
 @pytest.mark.parametrize("mode", ["batched", "sequential"])
 def test_plan_in_mujoco_c(planned, mode) -> None:
     """Contacts within the check's tolerance and no unintended penetration, in MuJoCo C."""
-    model, plans, _ = planned
+    model, plans = planned
     plan = plans[mode]
     ctx = make_context(model)
     tol_m, tol_rad = ctx.settings.contact_tol_m, ctx.settings.contact_tol_rad
@@ -111,7 +110,7 @@ def test_plan_in_mujoco_c(planned, mode) -> None:
 
 @pytest.mark.parametrize("mode", ["batched", "sequential"])
 def test_plan_paths_are_continuous(planned, mode) -> None:
-    model, plans, _ = planned
+    model, plans = planned
     plan = plans[mode]
     adr = np.array([model.joint(j).qposadr[0] for j in BODY_JOINTS])
     step = np.abs(np.diff(plan.qpos[:, adr], axis=0)).max(axis=1)
@@ -119,11 +118,3 @@ def test_plan_paths_are_continuous(planned, mode) -> None:
     assert np.all(np.diff(plan.t_s) >= 0.0)
     # The root moves little between neighbours too (no teleport of the floating base).
     assert np.linalg.norm(np.diff(plan.qpos[:, :3], axis=0), axis=1).max() < 0.05
-
-
-def test_same_seed_same_plan(planned) -> None:
-    _, plans, again = planned
-    plan = plans["batched"]
-    assert again.primitives == plan.primitives
-    np.testing.assert_array_equal(again.qpos, plan.qpos)
-    np.testing.assert_array_equal(again.stance_id, plan.stance_id)

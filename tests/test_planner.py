@@ -6,8 +6,9 @@ finite differences; the planner on a ladder the stock robot cannot mount within 
 with an honest partial count and the constraint that blocked it, within the cutoff, and the same
 seed gives the same outcome; plans round-trip through .npz + .json.
 
-Not yet shown (issue 4 stays open): full plans of all 7 primitives; the tuned seeds and
-waypoints still fail on the stock robot (see the issue note).
+Not yet shown (issue 4 stays open): full plans of all 7 primitives; the seeds and waypoints
+still fail on the stock robot (see the issue note). Output plans are re-checked in
+tests/test_plan_checks.py.
 """
 
 from __future__ import annotations
@@ -121,6 +122,8 @@ def test_unmountable_ladder_ends_with_an_honest_partial_count(unmountable, tmp_p
     (again,) = plan_all(setup, settings)
     assert again.n_planned == plan.n_planned
     assert again.first_failure() == fail or fail.stage == "cutoff"
+    if fail.stage != "cutoff":
+        np.testing.assert_array_equal(again.qpos, plan.qpos)
     # Round trip through .npz + .json.
     save_plan(plan, tmp_path / "plan")
     back = load_plan(tmp_path / "plan.json")

@@ -164,12 +164,16 @@ class Engine:
             )
 
         def batched(fn, n_static=0):
-            def run(lane, *args):
-                m = _gather(stacked, lane)
+            # The stacked model is an argument, not a constant closed over: the compiled
+            # programs then depend on the grid's shape only (the persistent cache serves every
+            # grid of that size, and no model data is baked into them).
+            def run(model, lane, *args):
+                m = _gather(StackedModel(model, axes, stacked.size), lane)
                 in_axes = (axes, *([0] * (len(args) - n_static)), *([None] * n_static))
                 return jax.vmap(fn, in_axes=in_axes)(m, *args)
 
-            return jax.jit(run)
+            jitted = jax.jit(run)
+            return lambda *args: jitted(stacked.model, *args)
 
         self._ik = batched(ik_one, n_static=1)
         self._retract = batched(retract_one)
@@ -214,6 +218,19 @@ class Engine:
             forces[:k].reshape(k, -1, 3),
             torques[:k],
         )
+
+    def warm_up(self, req: Request) -> float:
+        """Compile every function a request of this shape can reach (IK at ``req.iters``, the
+        retraction, the check), so that a planner's wall-clock cutoff does not pay for it;
+        returns the seconds spent."""
+        t0 = time.perf_counter()
+        k = req.lane.shape[0]
+        args = (req.lane, req.stance, req.goal, req.q_init, req.q_prior)
+        if req.iters > 0:
+            self._chunks(self._ik, k, *args, static=(req.iters,))
+        self._chunks(self._retract, k, *args)
+        self._chunks(self._check, k, req.lane, req.stance, req.q_init)
+        return time.perf_counter() - t0
 
     def evaluate(self, req: Request) -> Response:
         """IK, retraction of collision-only failures, and the check at both stances."""

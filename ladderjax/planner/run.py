@@ -16,12 +16,12 @@ import numpy as np
 
 from ladderjax.batch_models import compile_grid
 from ladderjax.feasibility.check import CheckSettings, make_context
-from ladderjax.feasibility.holds import Limb, sole_poses
+from ladderjax.feasibility.holds import Limb, sole_poses, stack_stances
 from ladderjax.ladder.geometry import rung_points
 from ladderjax.ladder.spec import LadderSpec
 from ladderjax.planner.descent import PlannerSettings, Problem, plan_problem
-from ladderjax.planner.engine import Engine, run_batched, run_sequential
-from ladderjax.planner.holdspec import HoldSpec
+from ladderjax.planner.engine import Engine, Request, run_batched, run_sequential
+from ladderjax.planner.holdspec import HoldSpec, free_stance, stance_of, to_hold
 from ladderjax.planner.ik import make_ik_context
 from ladderjax.planner.plan import Plan
 from ladderjax.planner.primitives import Step, layout, sequence
@@ -142,6 +142,29 @@ def build_setup(
     return Setup(tuple(problems), engine, build_s, seeds_s)
 
 
+def warm_up(setup: Setup, settings: PlannerSettings) -> float:
+    """Compile the engine's functions for the settings' IK iteration counts before any
+    planner's clock starts (a cutoff bounds planning, not compilation); returns seconds."""
+    p = setup.problems[0]
+    start = stance_of(
+        {k: to_hold(p.model, p.ladder, k, h, p.ladder.friction) for k, h in p.start_holds.items()}
+    )
+    seconds = 0.0
+    for iters in sorted({settings.dest_iters, settings.project_iters}):
+        req = Request(
+            lane=np.array([p.lane], dtype=np.int32),
+            stance=stack_stances([start]),
+            also=None,
+            goal=stack_stances([free_stance()]),
+            q_init=p.q_start[None],
+            q_prior=p.q_start[None],
+            iters=iters,
+            mode="all",
+        )
+        seconds += setup.engine.warm_up(req)
+    return seconds
+
+
 def plan_all(
     setup: Setup,
     settings: PlannerSettings,
@@ -160,6 +183,7 @@ def plan_all(
         One plan per problem, in the setup's order.
     """
     ctx = setup.engine.ctx
+    warm_up(setup, settings)
     planners = [plan_problem(p, ctx, settings, mode) for p in setup.problems]
     run = run_batched if mode == "batched" else run_sequential
     plans = run(setup.engine, planners)

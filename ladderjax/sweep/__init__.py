@@ -1,0 +1,23 @@
+"""Sweeps: plan every (hardware variant, ladder, seed) of a grid into a results table.
+
+``ladderjax sweep`` runs :func:`run_sweep` on a :class:`SweepSpec` from
+:func:`load_sweep`; ``ladderjax report`` reads the table it writes.
+"""
+
+from .grid import PAPER_VARIANTS as PAPER_VARIANTS
+from .grid import SweepProblem as SweepProblem
+from .grid import SweepSpec as SweepSpec
+from .grid import load_sweep as load_sweep
+from .grid import split_chunks as split_chunks
+from .grid import sweep_inputs as sweep_inputs
+from .grid import sweep_problems as sweep_problems
+from .progress import ProgressBar as ProgressBar
+from .progress import SweepProgress as SweepProgress
+from .rows import result_row as result_row
+from .runner import GridPlanner as GridPlanner
+from .runner import OutOfMemoryError as OutOfMemoryError
+from .runner import SweepResult as SweepResult
+from .runner import run_sweep as run_sweep
+from .store import RESOLVED_JSON as RESOLVED_JSON
+from .store import RESULTS_CSV as RESULTS_CSV
+from .store import RESULTS_PARQUET as RESULTS_PARQUET

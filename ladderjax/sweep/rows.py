@@ -1,0 +1,83 @@
+"""One results-table row per plan, in the schema of :data:`ladderjax.report.table.RESULT_COLUMNS`.
+
+The blocking columns come from the first failed primitive's status: its name; its stage's first
+word (the planner writes e.g. ``"path (swing)"``; the table allows lift/destination/waypoint/path);
+and its ``blocking`` text ``"<constraint>: <element>"`` split into constraint and detail. Text the
+schema has no constraint for (``"time limit"`` of a cutoff, ``"none evaluated"``) goes to
+``blocking_detail`` with an empty constraint, so nothing the planner said is lost.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from ladderjax.ladder.spec import LadderSpec
+from ladderjax.planner.plan import Plan, PrimitiveStatus
+from ladderjax.report.table import BLOCKING_CONSTRAINTS, BLOCKING_STAGES
+from ladderjax.variants.hardware import HardwareVariant
+
+
+def blocking_columns(status: PrimitiveStatus | None) -> dict[str, str]:
+    """``blocking_primitive``, ``_stage``, ``_constraint`` and ``_detail`` of a failed status
+    (all empty for ``None``: nothing failed)."""
+    if status is None:
+        return dict.fromkeys(
+            ("blocking_primitive", "blocking_stage", "blocking_constraint", "blocking_detail"), ""
+        )
+    words = status.stage.split()
+    stage = words[0] if words and words[0] in BLOCKING_STAGES else ""
+    head, sep, tail = status.blocking.partition(":")
+    if head.strip() in BLOCKING_CONSTRAINTS:
+        constraint, detail = head.strip(), tail.strip() if sep else ""
+    else:
+        constraint, detail = "", status.blocking.strip()
+    return {
+        "blocking_primitive": status.name,
+        "blocking_stage": stage,
+        "blocking_constraint": constraint,
+        "blocking_detail": detail,
+    }
+
+
+def first_not_planned(plan: Plan) -> PrimitiveStatus | None:
+    """The failed primitive, else the first one not planned, else ``None``."""
+    failed = plan.first_failure()
+    if failed is not None:
+        return failed
+    return next((p for p in plan.primitives if p.state != "planned"), None)
+
+
+def result_row(
+    plan: Plan, variant: HardwareVariant, ladder: LadderSpec, seed: int, plan_path: str
+) -> dict[str, Any]:
+    """The results-table row of one plan.
+
+    Args:
+        plan: The planner's plan of (variant, ladder) with ``seed``.
+        variant: Its hardware variant; ``ladder`` its ladder; ``seed`` the planner seed.
+        plan_path: Where the plan was saved, relative to the results folder.
+
+    Returns:
+        A mapping of every column of ``RESULT_COLUMNS`` to its value.
+    """
+    n_planned = plan.n_planned
+    return {
+        "variant": variant.name,
+        "leg_pitch_extra_deg": float(variant.leg_pitch_extra_deg),
+        "shin_thickness_delta_m": float(variant.shin_thickness_delta_m),
+        "finger_torque_nm": float(variant.finger_torque_nm),
+        "thumb_torque_nm": float(variant.thumb_torque_resolved_nm),
+        "friction": float(variant.friction),
+        "joint_torque_scale": float(variant.joint_torque_scale),
+        "torso_payload_kg": float(variant.torso_payload_kg),
+        "incline_deg": float(ladder.incline_deg),
+        "rung_spacing_m": float(ladder.rung_spacing_m),
+        "seed": int(seed),
+        "n_planned": int(n_planned),
+        "mounted": bool(plan.mounted),
+        "fully_solved": bool(plan.fully_solved),
+        "plan_time_s": float(plan.timings.get("wall_s", float("nan"))),
+        "attempts": int(plan.attempts),
+        **blocking_columns(first_not_planned(plan)),
+        "plan_path": plan_path,
+    }

@@ -1,0 +1,236 @@
+"""A sweep's results folder: resolved config, chunk files, plans, and the final table.
+
+Layout of ``OUT/``::
+
+    resolved_config.json        inputs (ladders, variants, seeds, planner settings), versions
+    chunks/chunk-00000.parquet  rows of one chunk, written when the chunk finishes
+    plans/<variant>/<k>_inc<deg>_sp<m>_seed<s>.{npz,json}   k: the ladder's index in the grid
+    results.parquet, results.csv  every chunk's rows, in table order (variant, ladder, seed)
+
+Every file that a later run reads is written to a temporary name and renamed into place, so a
+crash (even ``SIGKILL``) leaves either the whole file or none of it; temporary files start with
+``.`` and are never read as results. A chunk's plans are saved before its rows are committed, so
+a committed row's ``plan_path`` always exists.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from ladderjax.errors import ConfigError
+from ladderjax.ladder.spec import LadderSpec
+from ladderjax.provenance import write_resolved
+from ladderjax.report.table import RESULT_COLUMNS, ROW_KEY, validate_results, write_results
+from ladderjax.sweep.grid import first_difference
+
+RESOLVED_JSON = "resolved_config.json"
+CHUNKS_DIR = "chunks"
+PLANS_DIR = "plans"
+RESULTS_PARQUET = "results.parquet"
+RESULTS_CSV = "results.csv"
+COMMAND = "sweep"
+_CHUNK_RE = re.compile(r"^chunk-(\d{5,})\.parquet$")
+_TMP_PREFIX = "."
+
+RowKey = tuple[str, float, float, int]
+
+
+def row_key(variant: str, ladder: LadderSpec, seed: int) -> RowKey:
+    """The table key ``(variant, incline_deg, rung_spacing_m, seed)`` of a problem."""
+    return (variant, float(ladder.incline_deg), float(ladder.rung_spacing_m), int(seed))
+
+
+def plan_relpath(variant: str, ladder_index: int, ladder: LadderSpec, seed: int) -> str:
+    """Where a problem's plan goes, relative to the results folder (the ``.json`` file).
+
+    The name has no dot but the suffix's (``inc75_sp0p250``), since ``save_plan`` replaces the
+    suffix of the path it is given; ``ladder_index`` keeps two ladders with one label apart.
+    """
+    label = ladder.label.replace(".", "p")
+    return f"{PLANS_DIR}/{variant}/{ladder_index:03d}_{label}_seed{seed}.json"
+
+
+def _tmp(path: Path) -> Path:
+    return path.with_name(f"{_TMP_PREFIX}{path.name}.tmp{os.getpid()}")
+
+
+def _commit(tmp: Path, path: Path) -> Path:
+    """Flush ``tmp`` to disk and rename it to ``path`` (atomic on POSIX)."""
+    fd = os.open(tmp, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+    os.replace(tmp, path)
+    return path
+
+
+def _error(out: Path, what: str) -> ConfigError:
+    return ConfigError(f"{out}: {what}")
+
+
+def prepare_dir(out: Path, inputs: Mapping[str, Any], record: Mapping[str, Any], resume: bool):
+    """Check the results folder and write the resolved config into it.
+
+    Without ``resume`` the folder must be new or empty. With ``resume`` a folder holding a
+    sweep's resolved config must hold the same inputs; a new or empty folder starts afresh.
+    Temporary files of a killed run are removed.
+
+    Args:
+        out: The results folder.
+        inputs: :func:`ladderjax.sweep.grid.sweep_inputs` of the sweep.
+        record: More of the run to record (files, execution choices); not compared.
+        resume: Continue the sweep already in ``out``.
+
+    Raises:
+        ConfigError: ``out`` is a file; not empty without ``resume``; with ``resume``, holds no
+            sweep, an unreadable config or other inputs (the message names the first field that
+            differs).
+    """
+    if out.exists() and not out.is_dir():
+        raise _error(out, "--out is a file; expected a folder")
+    entries = sorted(p.name for p in out.iterdir()) if out.is_dir() else []
+    resolved = out / RESOLVED_JSON
+    if entries and not resume:
+        raise _error(
+            out,
+            f"--out folder is not empty ({len(entries)} entries); continue its sweep with "
+            "--resume, or choose a new or empty folder",
+        )
+    if entries and not resolved.is_file():
+        raise _error(out, f"--resume: no {RESOLVED_JSON} here, so it holds no sweep to resume")
+    if resolved.is_file():
+        _check_same_inputs(resolved, inputs)
+        _remove_temporary(out)
+        return
+    out.mkdir(parents=True, exist_ok=True)
+    tmp = _tmp(resolved)
+    write_resolved(tmp, command=COMMAND, inputs=dict(inputs), **record)
+    _commit(tmp, resolved)
+
+
+def _check_same_inputs(resolved: Path, inputs: Mapping[str, Any]) -> None:
+    try:
+        doc = json.loads(resolved.read_text())
+        config = doc["config"]
+        command, old = config["command"], config["inputs"]
+    except (OSError, ValueError, KeyError, TypeError) as e:
+        raise ConfigError(f"{resolved}: not a readable sweep config ({type(e).__name__})") from None
+    if command != COMMAND:
+        raise ConfigError(f"{resolved}: command = {command!r}, not a sweep; use a new --out")
+    diff = first_difference(old, json.loads(json.dumps(dict(inputs))))
+    if diff is not None:
+        path, was, now = diff
+        raise ConfigError(
+            f"{resolved}: --resume with other inputs: {path} = {now!r} now, {was!r} on disk; "
+            "resume with the same grid, variants, seeds and planner settings, or use a new --out"
+        )
+
+
+def _remove_temporary(out: Path) -> None:
+    for folder in (out, out / CHUNKS_DIR):
+        if folder.is_dir():
+            for p in folder.iterdir():
+                if p.name.startswith(_TMP_PREFIX) and ".tmp" in p.name and p.is_file():
+                    p.unlink()
+
+
+def _chunk_files(out: Path) -> list[tuple[int, Path]]:
+    folder = out / CHUNKS_DIR
+    if not folder.is_dir():
+        return []
+    found = [(_CHUNK_RE.match(p.name), p) for p in folder.iterdir()]
+    return sorted((int(m.group(1)), p) for m, p in found if m is not None)
+
+
+def write_chunk(out: Path, rows: Sequence[Mapping[str, Any]]) -> Path:
+    """Commit one chunk's rows as the next ``chunks/chunk-NNNNN.parquet`` (atomically).
+
+    Raises:
+        ConfigError: The rows do not fit the results schema.
+    """
+    table = validate_results(pd.DataFrame(list(rows), columns=[c.name for c in RESULT_COLUMNS]))
+    files = _chunk_files(out)
+    number = files[-1][0] + 1 if files else 0
+    path = out / CHUNKS_DIR / f"chunk-{number:05d}.parquet"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = _tmp(path)
+    table.to_parquet(tmp, index=False)
+    return _commit(tmp, path)
+
+
+def committed_rows(out: Path) -> pd.DataFrame | None:
+    """Every committed chunk's rows (chunk order), or ``None`` when there is none.
+
+    Raises:
+        ConfigError: A chunk file cannot be read or does not fit the schema, or two chunks
+            hold the same (variant, ladder, seed).
+    """
+    files = _chunk_files(out)
+    if not files:
+        return None
+    parts = []
+    for _, path in files:
+        try:
+            parts.append(pd.read_parquet(path))
+        except (OSError, ValueError) as e:
+            raise ConfigError(f"{path}: unreadable chunk ({type(e).__name__})") from None
+    return validate_results(pd.concat(parts, ignore_index=True), where=str(out / CHUNKS_DIR))
+
+
+def done_keys(out: Path) -> set[RowKey]:
+    """The row keys of every committed chunk."""
+    rows = committed_rows(out)
+    if rows is None:
+        return set()
+    return {
+        (str(v), float(i), float(s), int(k))
+        for v, i, s, k in rows[list(ROW_KEY)].itertuples(index=False, name=None)
+    }
+
+
+def assemble_results(out: Path, order: Sequence[RowKey]) -> tuple[Path, Path]:
+    """Write ``results.parquet`` and ``results.csv`` from the chunks, rows in ``order``.
+
+    Args:
+        out: The results folder.
+        order: Every row key of the sweep, in table order.
+
+    Returns:
+        The two paths.
+
+    Raises:
+        ConfigError: A row of ``order`` is missing from the chunks, or a chunk holds a row
+            that is not in it.
+    """
+    rows = committed_rows(out)
+    if rows is None:
+        raise _error(out, "no committed chunks to assemble")
+    position = {key: i for i, key in enumerate(order)}
+    keys = [
+        (str(v), float(i), float(s), int(k))
+        for v, i, s, k in rows[list(ROW_KEY)].itertuples(index=False, name=None)
+    ]
+    stray = [k for k in keys if k not in position]
+    if stray:
+        raise _error(out, f"chunk row {stray[0]} is not part of this sweep")
+    if len(keys) != len(order):
+        missing = next(k for k in order if k not in set(keys))
+        raise _error(out, f"row {missing} is missing; resume the sweep to plan it")
+    rows = rows.assign(_order=[position[k] for k in keys]).sort_values("_order")
+    table = rows.drop(columns="_order").reset_index(drop=True)
+    paths = []
+    for name in (RESULTS_PARQUET, RESULTS_CSV):
+        path = out / name
+        # The temporary name keeps the suffix: write_results picks the format by it.
+        tmp = path.with_name(f"{_TMP_PREFIX}{path.stem}.tmp{os.getpid()}{path.suffix}")
+        write_results(table, tmp)
+        paths.append(_commit(tmp, path))
+    return paths[0], paths[1]

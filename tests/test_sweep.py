@@ -1,0 +1,401 @@
+"""The sweep runner (``ladderjax sweep``): table, plans, resolved config, kill + resume, errors.
+
+What is tested here, on 2 ladders x 2 variants x 2 seeds with tiny planner settings (4 samples,
+mount only, one attempt, a time limit that does not bind, so rows are deterministic):
+
+- the table passes ``validate_results`` (parquet and CSV alike), has one row per (variant,
+  ladder, seed), each row's plan loads with ``load_plan`` and agrees with it, the resolved
+  config beside it records seeds and settings, and ``ladderjax report`` reads the folder;
+- a sweep run as a subprocess with one problem per chunk, killed with SIGKILL after its first
+  chunk, then resumed, ends with the uninterrupted run's table (planned 4 problems per chunk)
+  row for row, timing aside: committed chunks are not redone, no row is lost or duplicated, and
+  a half-written temporary file of the killed run is not taken for results;
+- an out-of-memory error halves the chunk until it fits (a planner stub that raises XLA's
+  ``RESOURCE_EXHAUSTED``);
+- bad inputs (missing file, unknown variant key or name, empty grid, incline 120 deg, spacing
+  0, a non-empty folder without ``--resume``, ``--resume`` with other inputs) end with one line
+  on stderr naming the field and status 2, and write nothing.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+
+import jax
+import pandas as pd
+import pytest
+
+from ladderjax.cli import main
+from ladderjax.planner.descent import PlannerSettings
+from ladderjax.planner.plan import Plan, load_plan
+from ladderjax.report.table import read_results
+from ladderjax.sweep import (
+    OutOfMemoryError,
+    ProgressBar,
+    SweepProblem,
+    SweepProgress,
+    load_sweep,
+    run_sweep,
+    split_chunks,
+    sweep_problems,
+)
+from ladderjax.sweep.store import plan_relpath
+
+ROOT = Path(__file__).resolve().parents[1]
+GRID_YAML = "base: {n_rungs: 6}\nincline_deg: [90]\nrung_spacing_m: [0.30, 0.35]\n"
+HARDWARE_YAML = "variants:\n  - name: stock\n  - name: legpitch+10\n    leg_pitch_extra_deg: 10.0\n"
+# Tiny and deterministic: the time limit never binds, max_attempts bounds the work.
+TINY = ("--samples", "4", "--rungs", "0", "--max-attempts", "1", "--time-limit", "900")
+TINY += ("--batch", "16", "--seeds", "2")
+TINY_SETTINGS = PlannerSettings(n_samples=4, time_limit_s=900.0, rungs=0, max_attempts=1)
+N_ROWS = 8  # 2 variants x 2 ladders x 2 seeds
+TIMING_COLUMNS = ["plan_time_s"]
+
+
+def sweep_args(inputs: Path, out: Path, *extra: str) -> list[str]:
+    return [
+        "sweep",
+        "--variants",
+        str(inputs / "hw.yaml"),
+        "--ladders",
+        str(inputs / "grid.yaml"),
+        "--out",
+        str(out),
+        *TINY,
+        *extra,
+    ]
+
+
+@pytest.fixture(scope="module")
+def inputs(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    folder = tmp_path_factory.mktemp("inputs")
+    (folder / "grid.yaml").write_text(GRID_YAML)
+    (folder / "hw.yaml").write_text(HARDWARE_YAML)
+    return folder
+
+
+@pytest.fixture(scope="module")
+def small_sweep(inputs: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """An uninterrupted sweep, 4 problems per chunk (the planner compiles here, once)."""
+    out = tmp_path_factory.mktemp("sweep") / "out"
+    assert main(sweep_args(inputs, out, "--chunk", "4")) == 0
+    return out
+
+
+def files_of(folder: Path) -> dict[str, bytes]:
+    return {str(p.relative_to(folder)): p.read_bytes() for p in folder.rglob("*") if p.is_file()}
+
+
+def test_small_sweep_writes_a_valid_table_plans_and_resolved_config(
+    small_sweep: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    table = read_results(small_sweep / "results.parquet")  # validate_results inside
+    csv = read_results(small_sweep / "results.csv")
+    pd.testing.assert_frame_equal(table, csv)
+    keys = set(table[["variant", "incline_deg", "rung_spacing_m", "seed"]].itertuples(index=False))
+    expected = {
+        (v, 90.0, sp, seed)
+        for v in ("stock", "legpitch+10")
+        for sp in (0.30, 0.35)
+        for seed in (0, 1)
+    }
+    assert len(table) == N_ROWS and keys == expected
+    assert table["variant"].tolist()[:4] == ["stock"] * 4  # config order, variant-major
+    for row in table.itertuples(index=False):
+        plan = load_plan(small_sweep / str(row.plan_path))
+        assert plan.seed == row.seed and plan.variant["name"] == row.variant
+        assert (plan.ladder["incline_deg"], plan.ladder["rung_spacing_m"]) == (
+            row.incline_deg,
+            row.rung_spacing_m,
+        )
+        assert plan.n_planned == row.n_planned and plan.attempts == row.attempts == 1
+        assert len(plan.primitives) == 3  # rungs 0: the mount only
+        fail = plan.first_failure()
+        assert row.blocking_primitive == ("" if fail is None else fail.name)
+        if fail is not None and ":" in fail.blocking:
+            assert fail.blocking.startswith(str(row.blocking_constraint))
+    resolved = json.loads((small_sweep / "resolved_config.json").read_text())
+    config = resolved["config"]
+    assert config["command"] == "sweep"
+    assert config["inputs"]["seeds"] == [0, 1]
+    assert config["inputs"]["settings"]["n_samples"] == 4
+    assert config["inputs"]["settings"]["max_attempts"] == 1
+    assert [v["name"] for v in config["inputs"]["variants"]] == ["stock", "legpitch+10"]
+    assert [lad["rung_spacing_m"] for lad in config["inputs"]["ladders"]] == [0.30, 0.35]
+    assert config["execution"]["chunk"] == 4
+    assert resolved["versions"]["mujoco"] == "3.17.0"
+    assert not [p for p in small_sweep.rglob(".*")]  # no temporary file left
+    assert sorted(p.name for p in (small_sweep / "chunks").iterdir()) == [
+        "chunk-00000.parquet",  # seed 0
+        "chunk-00001.parquet",  # seed 1 (a chunk holds one seed)
+    ]
+    # `ladderjax report` reads the folder the sweep wrote.
+    capsys.readouterr()
+    assert main(["report", str(small_sweep), "--out", str(small_sweep.parent / "report")]) == 0
+    assert (small_sweep.parent / "report" / "summary.md").is_file()
+
+
+def _wait_for_first_chunk(proc: subprocess.Popen[bytes], chunks: Path, timeout_s: float) -> None:
+    t_end = time.monotonic() + timeout_s
+    while time.monotonic() < t_end and proc.poll() is None:
+        if chunks.is_dir() and any(p.name.startswith("chunk-") for p in chunks.iterdir()):
+            return
+        time.sleep(0.02)
+    raise AssertionError(f"no chunk within {timeout_s} s (exit status {proc.poll()})")
+
+
+@pytest.mark.slow
+def test_killed_sweep_resumes_to_the_uninterrupted_table(
+    small_sweep: Path, inputs: Path, tmp_path: Path
+) -> None:
+    out = tmp_path / "killed"
+    cmd = [sys.executable, "-m", "ladderjax.cli", *sweep_args(inputs, out, "--chunk", "1")]
+    cmd += ["--device", "cpu"]
+    log = tmp_path / "first.log"
+    with log.open("wb") as err:
+        proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=err)
+        try:
+            _wait_for_first_chunk(proc, out / "chunks", timeout_s=400.0)
+            proc.send_signal(signal.SIGKILL)
+        finally:
+            proc.kill()
+            proc.wait()
+    assert proc.returncode == -signal.SIGKILL, log.read_text()
+    assert not (out / "results.parquet").exists()
+    before = {k: v for k, v in files_of(out).items() if k.startswith("chunks/")}
+    assert 1 <= len(before) < N_ROWS
+    # What a kill in the middle of a write leaves: a temporary file, never read as results.
+    torn = out / "chunks" / ".chunk-00099.parquet.tmp1"
+    torn.write_bytes(b"PAR1 half a file")
+
+    done = subprocess.run([*cmd, "--resume"], capture_output=True, text=True, timeout=500)
+    assert done.returncode == 0, done.stderr
+    assert f"{len(before)} resumed" in done.stdout
+    after = files_of(out)
+    assert all(after[k] == v for k, v in before.items())  # committed chunks not redone
+    assert not torn.exists()
+    chunk_rows = sum(len(pd.read_parquet(out / k)) for k in after if k.startswith("chunks/"))
+    assert chunk_rows == N_ROWS  # every problem planned once, killed run and resume together
+    resumed = read_results(out / "results.parquet")
+    reference = read_results(small_sweep / "results.parquet")
+    pd.testing.assert_frame_equal(
+        resumed.drop(columns=TIMING_COLUMNS), reference.drop(columns=TIMING_COLUMNS)
+    )
+    for path in resumed["plan_path"]:
+        assert load_plan(out / str(path)).n_planned >= 0
+
+
+def _stub_planner(small_sweep: Path, spec, calls: list[int], oom_above: int):
+    """A planner returning the small sweep's saved plans; out of memory above ``oom_above``."""
+
+    def plan_chunk(chunk: Sequence[SweepProblem]) -> list[Plan]:
+        calls.append(len(chunk))
+        if len(chunk) > oom_above:
+            raise jax.errors.JaxRuntimeError(
+                "RESOURCE_EXHAUSTED: Out of memory while trying to allocate 123 bytes."
+            )
+        return [
+            load_plan(
+                small_sweep
+                / plan_relpath(
+                    spec.variants[p.variant_index].name,
+                    p.ladder_index,
+                    spec.ladders[p.ladder_index],
+                    p.seed,
+                )
+            )
+            for p in chunk
+        ]
+
+    return plan_chunk
+
+
+def test_out_of_memory_halves_the_chunk(small_sweep: Path, inputs: Path, tmp_path: Path) -> None:
+    spec = load_sweep(inputs / "hw.yaml", inputs / "grid.yaml", None, (0, 1), TINY_SETTINGS)
+    calls: list[int] = []
+    seen: list[SweepProgress] = []
+    (tmp_path / "oom").mkdir()  # an empty folder is as good as a new one
+    result = run_sweep(
+        spec,
+        tmp_path / "oom",
+        chunk_size=4,
+        planner=_stub_planner(small_sweep, spec, calls, oom_above=1),
+        progress=seen.append,
+    )
+    # 4 fails, 2 fails, then one problem per chunk for the rest (seed 0 and seed 1).
+    assert calls == [4, 2, *[1] * N_ROWS]
+    assert result.chunk_size == 1 and result.n_planned == N_ROWS
+    assert seen[-1].done == seen[-1].total == N_ROWS
+    assert any("out of memory" in p.last for p in seen)
+    table = read_results(result.results_parquet)
+    reference = read_results(small_sweep / "results.parquet")
+    pd.testing.assert_frame_equal(table, reference)  # the same plans give the same rows
+
+    with pytest.raises(OutOfMemoryError, match="--batch"):
+        run_sweep(
+            spec,
+            tmp_path / "oom1",
+            chunk_size=2,
+            planner=_stub_planner(small_sweep, spec, [], oom_above=0),
+        )
+
+
+def test_chunks_hold_one_seed_and_the_progress_bar_prints_plain_lines(inputs: Path) -> None:
+    spec = load_sweep(
+        inputs / "hw.yaml", inputs / "grid.yaml", ["legpitch+10"], (0, 1, 2), TINY_SETTINGS
+    )
+    problems = sweep_problems(spec)
+    assert [p.seed for p in problems] == [0, 0, 1, 1, 2, 2]
+    chunks = split_chunks(problems, 3)
+    assert [[p.index for p in c] for c in chunks] == [[0, 1], [2, 3], [4, 5]]
+    assert all(len({p.seed for p in c}) == 1 for c in chunks)
+
+    stream = io.StringIO()  # not a terminal: plain lines
+    bar = ProgressBar(stream)
+    bar(SweepProgress(done=2, total=8, resumed=0, elapsed_s=30.0, chunk_size=2, last="x"))
+    bar(SweepProgress(done=8, total=8, resumed=0, elapsed_s=120.0, chunk_size=2))
+    text = stream.getvalue()
+    lines = text.splitlines()
+    assert len(lines) == 2 and "\r" not in text
+    assert "2/8" in lines[0] and "ETA 1:30" in lines[0] and lines[0].endswith("x")
+    assert "8/8" in lines[1] and "ETA 0:00" in lines[1]
+    terminal = io.StringIO()  # a terminal: one line, redrawn, ended when done
+    bar = ProgressBar(terminal, tty=True)
+    bar(SweepProgress(done=0, total=8, resumed=0, elapsed_s=1.0, chunk_size=2))
+    bar(SweepProgress(done=8, total=8, resumed=0, elapsed_s=9.0, chunk_size=2))
+    text = terminal.getvalue()
+    assert text.count("\r") == 2 and text.count("\n") == 1 and text.endswith("\n")
+    assert "ETA ?" in text  # no rate before the first chunk
+
+
+BAD_INPUTS = [
+    # (case, file to write: (name, text) or None, extra args, words the one line must hold)
+    ("missing file", None, ["--ladders", "{tmp}/nope.yaml"], ["nope.yaml", "no such file"]),
+    (
+        "unknown variant key",
+        ("hw.yaml", "variants:\n  - name: stock\n    leg_pich: 3\n"),
+        [],
+        ["hw.yaml", "variants[0].leg_pich", "unknown key"],
+    ),
+    ("unknown variant name", None, ["--variant", "nope"], ["hw.yaml", "'nope'", "stock"]),
+    (
+        "empty grid",
+        ("grid.yaml", "incline_deg: []\nrung_spacing_m: [0.25]\n"),
+        [],
+        ["grid.yaml", "incline_deg", "[]"],
+    ),
+    (
+        "incline 120 deg",
+        ("grid.yaml", "incline_deg: [120]\nrung_spacing_m: [0.25]\n"),
+        [],
+        ["grid.yaml", "incline_deg = 120.0"],
+    ),
+    (
+        "spacing 0",
+        ("grid.yaml", "incline_deg: [75]\nrung_spacing_m: [0]\n"),
+        [],
+        ["grid.yaml", "rung_spacing_m = 0.0"],
+    ),
+    ("chunk 0", None, ["--chunk", "0"], ["--chunk = 0"]),
+    ("too many rungs", None, ["--rungs", "9"], ["rungs", "ladder inc90_sp0.300"]),
+]
+
+
+@pytest.mark.parametrize(
+    ("case", "file", "extra", "words"), BAD_INPUTS, ids=[b[0] for b in BAD_INPUTS]
+)
+def test_bad_input_is_one_line_error_and_writes_nothing(
+    inputs: Path,
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+    case: str,
+    file: tuple[str, str] | None,
+    extra: list[str],
+    words: list[str],
+) -> None:
+    for name in ("hw.yaml", "grid.yaml"):
+        (tmp_path / name).write_text((inputs / name).read_text())
+    if file is not None:
+        (tmp_path / file[0]).write_text(file[1])
+    out = tmp_path / "out"
+    args = sweep_args(tmp_path, out, *(a.format(tmp=tmp_path) for a in extra))
+    capsys.readouterr()
+    assert main(args) == 2, case
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("ladderjax: error:") and "\n" not in err and "Traceback" not in err
+    for word in words:
+        assert word in err, (case, err)
+    assert not out.exists()
+
+
+def test_bad_input_from_the_real_command_is_one_line(inputs: Path, tmp_path: Path) -> None:
+    out = tmp_path / "out"
+    args = sweep_args(inputs, out, "--ladders", str(tmp_path / "nope.yaml"))
+    done = subprocess.run(
+        [sys.executable, "-m", "ladderjax.cli", *args], capture_output=True, text=True, timeout=120
+    )
+    assert done.returncode == 2
+    assert done.stderr.count("\n") == 1 and "nope.yaml: no such file" in done.stderr
+    assert not out.exists()
+
+
+@pytest.mark.parametrize(
+    ("extra", "words"),
+    [
+        ([], ["not empty", "--resume"]),
+        (["--resume", "--samples", "8"], ["--resume with other inputs", "n_samples", "8", "4"]),
+        (["--resume", "--seeds", "3"], ["inputs.seeds (length)"]),
+        (["--resume", "--variant", "stock"], ["inputs.variants (length)"]),
+    ],
+    ids=["no resume", "other settings", "other seeds", "other variants"],
+)
+def test_existing_folder_needs_resume_with_the_same_inputs(
+    small_sweep: Path,
+    inputs: Path,
+    capsys: pytest.CaptureFixture[str],
+    extra: list[str],
+    words: list[str],
+) -> None:
+    before = files_of(small_sweep)
+    capsys.readouterr()
+    assert main(sweep_args(inputs, small_sweep, *extra)) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("ladderjax: error:") and "\n" not in err
+    for word in words:
+        assert word in err, err
+    assert files_of(small_sweep) == before
+
+
+def test_resume_with_other_ladders_fails_naming_the_field(
+    small_sweep: Path, inputs: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    (tmp_path / "hw.yaml").write_text((inputs / "hw.yaml").read_text())
+    (tmp_path / "grid.yaml").write_text(GRID_YAML.replace("0.35", "0.36"))
+    before = files_of(small_sweep)
+    capsys.readouterr()
+    assert main(sweep_args(tmp_path, small_sweep, "--resume")) == 2
+    err = capsys.readouterr().err.strip()
+    assert "inputs.ladders[1].rung_spacing_m = 0.36 now, 0.35 on disk" in err and "\n" not in err
+    assert files_of(small_sweep) == before
+
+
+def test_resume_of_a_finished_sweep_plans_nothing(
+    small_sweep: Path, inputs: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "copy"
+    shutil.copytree(small_sweep, out)
+    (out / "results.parquet").unlink()
+    capsys.readouterr()
+    assert main(sweep_args(inputs, out, "--resume", "--chunk", "1")) == 0
+    assert f"0 planned now, {N_ROWS} resumed" in capsys.readouterr().out
+    pd.testing.assert_frame_equal(
+        read_results(out / "results.parquet"), read_results(small_sweep / "results.parquet")
+    )
