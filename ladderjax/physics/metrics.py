@@ -1,0 +1,323 @@
+"""Outcome metrics of a recorded rollout, computed the same way for every backend.
+
+Each record is replayed through the C engine's ``mj_forward`` (positions, velocities and the
+applied servo targets), which gives its contacts, contact forces and actuator forces; the
+primitive windows and planned holds come from the plan and its :class:`.schedule.Schedule`.
+Peaks are over the records (every ``record_every`` steps), so a spike between two records is
+not seen.
+
+Limb bodies: a hand is the subtree of its wrist-pitch body (housing, palm, fingers), a foot
+the subtree of its ankle-roll body (ankle housing, sole). A contact of a limb with the world
+geom its hold names (in the stance of the current segment, at either end) is planned; every
+other robot-world contact with at least ``thresholds.contact_force_n`` is unplanned.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import mujoco
+import numpy as np
+
+from ladderjax.feasibility.holds import LIMBS, NO_GEOM, Stance, limb_side
+from ladderjax.feasibility.pairs import subtree_bodies
+from ladderjax.physics.outcome import Outcome, PrimitiveOutcome, UnplannedContact
+from ladderjax.physics.schedule import Schedule, interpolate
+from ladderjax.physics.settings import PhysicsSettings, Thresholds
+from ladderjax.physics.trajectory import Trajectory
+from ladderjax.planner.plan import Plan
+from ladderjax.robot.names import BODY_JOINTS, ROOT_BODY, ROOT_JOINT, WRIST_BODY
+
+_ANKLE_ROLL_BODY = {"R": "Body_RAR", "L": "Body_LAR"}
+
+
+def limb_bodies(model: mujoco.MjModel) -> np.ndarray:
+    """(nbody,) limb index (``LIMBS`` order) of every body, -1 for the rest of the robot and the
+    world."""
+    out = np.full(model.nbody, -1, dtype=np.int32)
+    for i, limb in enumerate(LIMBS):
+        side = limb_side(limb)
+        root = WRIST_BODY[side] if limb.endswith("hand") else _ANKLE_ROLL_BODY[side]
+        out[sorted(subtree_bodies(model, model.body(root).id))] = i
+    return out
+
+
+@dataclass(frozen=True)
+class _Frames:
+    """Per-record quantities (F records) replayed through mj_forward."""
+
+    finite: np.ndarray  # (F,) bool: state and servo targets finite, speeds under the limit
+    ctrl_ok: np.ndarray  # (F,) bool: servo targets finite
+    points_m: np.ndarray  # (F, S, 4, K, 3) world positions of every stance's robot points
+    torso_drop_m: np.ndarray  # (F,)
+    torso_tilt_deg: np.ndarray  # (F,)
+    limb_force_n: np.ndarray  # (F, 5): norm of the net contact force on 4 limbs + the rest
+    torque_nm: np.ndarray  # (F, nu)
+    unplanned: list[list[tuple[int, int, float]]]  # per record: (robot geom, world geom, N)
+
+
+def _planned_root(schedule: Schedule, root_adr: int, t_s: np.ndarray) -> np.ndarray:
+    """(F, 7) planned root position and (normalized) quaternion at the record times."""
+    root = interpolate(schedule.t_knot_s, schedule.q_knot[:, root_adr : root_adr + 7], t_s)
+    root[:, 3:] /= np.linalg.norm(root[:, 3:], axis=1, keepdims=True)
+    return root
+
+
+def _intended(plan: Plan, schedule: Schedule, t_s: float) -> set[tuple[int, int]]:
+    """(limb, world geom) pairs the stances around time ``t_s`` intend."""
+    k = len(schedule.t_knot_s)
+    j = int(np.clip(np.searchsorted(schedule.t_knot_s, t_s, side="right") - 1, 0, k - 2))
+    out = set()
+    for cfg in (schedule.config_knot[j], schedule.config_knot[j + 1]):
+        sid = int(plan.stance_id[cfg])
+        for limb in range(len(LIMBS)):
+            geom = int(plan.stances.env_geom[sid, limb])
+            if bool(plan.stances.active[sid, limb]) and geom != NO_GEOM:
+                out.add((limb, geom))
+    return out
+
+
+def _replay(
+    model: mujoco.MjModel, plan: Plan, schedule: Schedule, traj: Trajectory, th: Thresholds
+) -> _Frames:
+    data = mujoco.MjData(model)
+    n = len(traj.t_s)
+    st: Stance = plan.stances
+    n_stances = st.body_id.shape[0]
+    limb_of = limb_bodies(model)
+    robot = np.zeros(model.nbody, dtype=bool)
+    robot[sorted(subtree_bodies(model, model.body(ROOT_BODY).id))] = True
+    torso = model.body(ROOT_BODY).id
+    root_adr = int(model.joint(ROOT_JOINT).qposadr[0])
+    planned = _planned_root(schedule, root_adr, traj.t_s)
+    finite = np.isfinite(traj.qpos).all(axis=1) & np.isfinite(traj.qvel).all(axis=1)
+    finite &= np.abs(np.nan_to_num(traj.qvel, nan=np.inf)).max(axis=1) <= th.max_qvel
+    ctrl_ok = np.asarray(np.isfinite(traj.ctrl).all(axis=1))
+    finite &= ctrl_ok
+    points = np.full((n, n_stances, 4, st.point_local_m.shape[-2], 3), np.nan)
+    drop = np.full(n, np.nan)
+    tilt = np.full(n, np.nan)
+    force = np.zeros((n, len(LIMBS) + 1))
+    torque = np.zeros((n, model.nu))
+    unplanned: list[list[tuple[int, int, float]]] = [[] for _ in range(n)]
+    wrench = np.zeros(6)
+    for f in range(n):
+        if not finite[f]:
+            continue
+        data.qpos[:] = traj.qpos[f]
+        data.qvel[:] = traj.qvel[f]
+        data.ctrl[:] = traj.ctrl[f]
+        mujoco.mj_forward(model, data)
+        rot = data.xmat[st.body_id].reshape(n_stances, 4, 3, 3)
+        points[f] = data.xpos[st.body_id][:, :, None, :] + np.einsum(
+            "slij,slkj->slki", rot, st.point_local_m
+        )
+        drop[f] = planned[f, 2] - data.xpos[torso, 2]
+        up = data.xmat[torso].reshape(3, 3)[:, 2]
+        mat = np.zeros(9)
+        mujoco.mju_quat2Mat(mat, planned[f, 3:])
+        tilt[f] = np.degrees(np.arccos(np.clip(up @ mat.reshape(3, 3)[:, 2], -1.0, 1.0)))
+        torque[f] = data.actuator_force
+        intended = None
+        net = np.zeros((len(LIMBS) + 1, 3))
+        for c in range(data.ncon):
+            con = data.contact[c]
+            g1, g2 = int(con.geom[0]), int(con.geom[1])
+            b1, b2 = model.geom_bodyid[g1], model.geom_bodyid[g2]
+            if robot[b1] == robot[b2]:
+                continue
+            rg, wg = (g1, g2) if robot[b1] else (g2, g1)
+            mujoco.mj_contactForce(model, data, c, wrench)
+            fn = float(wrench[0])
+            limb = int(limb_of[model.geom_bodyid[rg]])
+            # Force on the robot, world frame (the contact frame's rows are its axes; its normal
+            # points from geom 1 to geom 2).
+            sign = 1.0 if rg == g2 else -1.0
+            net[limb if limb >= 0 else len(LIMBS)] += sign * con.frame.reshape(3, 3).T @ wrench[:3]
+            if fn < th.contact_force_n:
+                continue
+            if intended is None:
+                intended = _intended(plan, schedule, float(traj.t_s[f]))
+            if limb < 0 or (limb, wg) not in intended:
+                unplanned[f].append((rg, wg, fn))
+        force[f] = np.linalg.norm(net, axis=1)
+    return _Frames(finite, ctrl_ok, points, drop, tilt, force, torque, unplanned)
+
+
+def _merge_unplanned(
+    model: mujoco.MjModel, frames: _Frames, t_s: np.ndarray, sel: np.ndarray
+) -> tuple[UnplannedContact, ...]:
+    seen: dict[tuple[int, int], tuple[float, float]] = {}
+    for f in np.flatnonzero(sel):
+        for rg, wg, fn in frames.unplanned[f]:
+            first, peak = seen.get((rg, wg), (float(t_s[f]), 0.0))
+            seen[(rg, wg)] = (first, max(peak, fn))
+    return tuple(
+        UnplannedContact(model.geom(rg).name, model.geom(wg).name, first, peak)
+        for (rg, wg), (first, peak) in sorted(seen.items(), key=lambda kv: kv[1][0])
+    )
+
+
+def _loaded(st: Stance, sid: int, limb: int) -> bool:
+    return bool(st.active[sid, limb]) and bool(np.any(st.contact_mask[sid, limb]))
+
+
+def _point_err(frames: _Frames, st: Stance, f: int, sid: int, limb: int) -> float:
+    mask = st.contact_mask[sid, limb]
+    err = np.linalg.norm(frames.points_m[f, sid, limb] - st.point_world_m[sid, limb], axis=-1)
+    return float(np.max(err[mask]))
+
+
+def _primitive(
+    model: mujoco.MjModel,
+    plan: Plan,
+    schedule: Schedule,
+    traj: Trajectory,
+    frames: _Frames,
+    p: int,
+    th: Thresholds,
+) -> PrimitiveOutcome:
+    status = plan.primitives[p]
+    start, end = float(schedule.primitive_start_s[p]), float(schedule.primitive_end_s[p])
+    t = traj.t_s
+    sel = (t >= start - 1e-9) & (t <= end + 1e-9)
+    st = plan.stances
+    idx = np.flatnonzero(np.asarray(plan.primitive_id) == p)
+    before, dest = int(plan.stance_id[idx[0] - 1]), int(plan.stance_id[idx[-1]])
+    moving, support = [], []
+    for limb in range(len(LIMBS)):
+        if not _loaded(st, dest, limb):
+            continue
+        same = _loaded(st, before, limb) and np.allclose(
+            st.point_world_m[before, limb], st.point_world_m[dest, limb], atol=1e-6
+        )
+        (support if same else moving).append(limb)
+    base = PrimitiveOutcome(status.name, status.cycle, False, "", start, end)
+    if end > t[-1] + 1e-9:
+        return replace(base, reason="beyond the simulated horizon")
+    if not frames.finite[sel].all():
+        bad = float(t[sel][~frames.finite[sel]][0])
+        return replace(base, reason=f"diverged at {bad:.3f} s")
+    f_end = int(np.flatnonzero(sel)[-1])
+    f_start = int(np.flatnonzero(sel)[0])
+    reach = {LIMBS[limb]: _point_err(frames, st, f_end, dest, limb) for limb in moving}
+    slip = {}
+    for limb in support:
+        mask = st.contact_mask[dest, limb]
+        disp = frames.points_m[sel, dest, limb] - frames.points_m[f_start, dest, limb]
+        slip[LIMBS[limb]] = float(np.linalg.norm(disp, axis=-1)[:, mask].max())
+    drop = float(np.max(frames.torso_drop_m[sel]))
+    tilt = float(np.max(frames.torso_tilt_deg[sel]))
+    unplanned = _merge_unplanned(model, frames, t, sel)
+    reasons = []
+    if drop > th.fall_drop_m or tilt > th.fall_tilt_deg:
+        reasons.append(f"fell (torso {drop:.3f} m low, tilted {tilt:.1f} deg)")
+    reasons += [
+        f"{limb} missed its hold by {e:.3f} m (> {th.reach_m} m)"
+        for limb, e in reach.items()
+        if e > th.reach_m
+    ]
+    reasons += [
+        f"{limb} slipped {s:.3f} m (> {th.slip_m} m)" for limb, s in slip.items() if s > th.slip_m
+    ]
+    reasons += [
+        f"unplanned contact {u.robot_geom} / {u.world_geom} ({u.peak_force_n:.0f} N)"
+        for u in unplanned
+        if u.peak_force_n > th.unplanned_force_n
+    ]
+    return PrimitiveOutcome(
+        name=status.name,
+        cycle=status.cycle,
+        completed=not reasons,
+        reason="; ".join(reasons),
+        start_s=start,
+        end_s=end,
+        reach_error_m=reach,
+        slip_m=slip,
+        torso_drop_m=drop,
+        torso_tilt_deg=tilt,
+        unplanned=unplanned,
+    )
+
+
+def outcome(
+    model: mujoco.MjModel,
+    plan: Plan,
+    schedule: Schedule,
+    traj: Trajectory,
+    settings: PhysicsSettings,
+    backend: str,
+    variant: str,
+) -> Outcome:
+    """The outcome of one recorded rollout (module docstring).
+
+    Args:
+        model: The validation model the rollout ran in (C engine copy).
+        plan: The plan; ``schedule`` its schedule in ``model``.
+        traj: The recorded rollout.
+        settings: Physics settings (thresholds).
+        backend: Backend name, for the record; ``variant`` the variant's name.
+
+    Returns:
+        The outcome.
+    """
+    th = settings.thresholds
+    frames = _replay(model, plan, schedule, traj, th)
+    t = traj.t_s
+    prims = tuple(
+        _primitive(model, plan, schedule, traj, frames, p, th)
+        for p in range(len(schedule.primitive_end_s))
+    )
+    completed = 0
+    for po in prims:
+        if not po.completed:
+            break
+        completed += 1
+    diverged = not bool(frames.finite.all())
+    diverged_at = float(t[~frames.finite][0]) if diverged else None
+    drop = float(np.nanmax(frames.torso_drop_m)) if frames.finite.any() else float("nan")
+    tilt = float(np.nanmax(frames.torso_tilt_deg)) if frames.finite.any() else float("nan")
+    fell = bool(drop > th.fall_drop_m or tilt > th.fall_tilt_deg)
+    body_acts = [model.actuator(n).id for n in BODY_JOINTS]
+    limits = model.actuator_forcerange[body_acts, 1]
+    peak_torque = np.abs(frames.torque_nm).max(axis=0)
+    truncated = schedule.duration_s > t[-1] + 1e-9
+    reason = ""
+    bad_ctrl_s = float(t[~frames.ctrl_ok][0]) if not frames.ctrl_ok.all() else None
+    if bad_ctrl_s is not None and (diverged_at is None or bad_ctrl_s <= diverged_at):
+        reason = f"non-finite servo targets (a corrupt plan configuration) from {bad_ctrl_s:.3f} s"
+    elif diverged:
+        reason = f"diverged: non-finite or too fast state at {diverged_at:.3f} s"
+    elif completed < len(prims):
+        bad = prims[completed]
+        reason = f"{bad.name}[{bad.cycle}]: {bad.reason}"
+    elif truncated:
+        reason = f"simulated {t[-1]:.3f} s of the plan's {schedule.duration_s:.3f} s"
+    elif fell:
+        reason = f"fell (torso {drop:.3f} m low, tilted {tilt:.1f} deg)"
+    return Outcome(
+        success=not reason,
+        reason=reason,
+        primitives_completed=completed,
+        n_primitives=len(prims),
+        primitives=prims,
+        diverged=diverged,
+        diverged_at_s=diverged_at,
+        fell=fell,
+        torso_drop_m=drop,
+        torso_tilt_deg=tilt,
+        unplanned=_merge_unplanned(model, frames, t, frames.finite),
+        peak_contact_force_n={
+            name: float(v)
+            for name, v in zip((*LIMBS, "other"), frames.limb_force_n.max(axis=0), strict=True)
+        },
+        peak_joint_torque_nm={
+            model.actuator(a).name: float(peak_torque[a]) for a in range(model.nu)
+        },
+        peak_torque_fraction=float(np.max(peak_torque[body_acts] / limits)),
+        simulated_s=float(t[-1]),
+        n_steps=traj.n_steps,
+        wall_s=traj.wall_s,
+        backend=backend,
+        variant=variant,
+    )

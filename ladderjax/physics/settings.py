@@ -1,0 +1,151 @@
+"""Settings of physics validation: the execution model, the engine and the outcome thresholds.
+
+Defaults follow method.md ("Physics validation"): static friction 2.0 on every robot contact (soft
+rubber pads), 4 cm capsule rungs (the ladder's own geometry), the plan retimed so that one
+primitive takes what the paper's climb took per primitive (mount + one rung, 7 primitives, in
+about 31 s). Everything else is our choice and says so.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Literal
+
+from ladderjax.errors import SpecError, field_error
+
+ContactSet = Literal["all", "pairs"]
+Backend = Literal["mujoco", "mjx"]
+
+# The paper's mount + one rung (7 primitives) took about 31 s (method.md).
+PAPER_CLIMB_S = 31.0
+PAPER_CLIMB_PRIMITIVES = 7
+
+
+def _check(name: str, value: object, lo: float, hi: float) -> None:
+    ok = (
+        isinstance(value, (int, float))
+        and not isinstance(value, bool)
+        and math.isfinite(value)
+        and lo <= value <= hi
+    )
+    if not ok:
+        raise field_error(SpecError, name, value, f"a number in [{lo}, {hi}]")
+
+
+@dataclass(frozen=True)
+class Thresholds:
+    """When an outcome counts as reached, slipped, fallen or diverged (our choices).
+
+    Attributes:
+        reach_m: A moving limb reached its hold if every contact point of the hold ends within
+            this distance of its planned world point.
+        slip_m: A supporting contact slipped if a contact point moved more than this (world)
+            during the primitive.
+        fall_drop_m: Fell: the torso is this far below its planned height.
+        fall_tilt_deg: Fell: the torso's up axis is this far from its planned direction.
+        contact_force_n: Contacts carrying less normal force are ignored (grazing touches).
+        unplanned_force_n: An unplanned contact above this force fails the primitive (inf:
+            unplanned contacts are reported, never failing).
+        max_qvel: Any speed above this (rad/s or m/s) is a diverged simulation.
+    """
+
+    reach_m: float = 0.03
+    slip_m: float = 0.03
+    fall_drop_m: float = 0.25
+    fall_tilt_deg: float = 45.0
+    contact_force_n: float = 1.0
+    unplanned_force_n: float = math.inf
+    max_qvel: float = 200.0
+
+    def __post_init__(self) -> None:
+        _check("thresholds.reach_m", self.reach_m, 1e-4, 1.0)
+        _check("thresholds.slip_m", self.slip_m, 1e-4, 1.0)
+        _check("thresholds.fall_drop_m", self.fall_drop_m, 0.01, 2.0)
+        _check("thresholds.fall_tilt_deg", self.fall_tilt_deg, 1.0, 180.0)
+        _check("thresholds.contact_force_n", self.contact_force_n, 0.0, 1e4)
+        if not (isinstance(self.unplanned_force_n, (int, float)) and self.unplanned_force_n >= 0):
+            raise field_error(
+                SpecError, "thresholds.unplanned_force_n", self.unplanned_force_n, ">= 0 or inf"
+            )
+        _check("thresholds.max_qvel", self.max_qvel, 1.0, 1e6)
+
+
+@dataclass(frozen=True)
+class PhysicsSettings:
+    """How a plan is executed in physics and judged.
+
+    Attributes:
+        friction: Sliding friction of every robot contact (method.md: 2.0). MuJoCo takes the
+            larger coefficient of two touching geoms, so robot-ladder and robot-floor contacts
+            all get it (explicit pairs get it directly).
+        primitive_duration_s: Motion time of one primitive (dwells apart); the plan's own
+            timing inside a primitive is kept, stretched to this and eased in and out. ``None``
+            keeps the plan's times (``Plan.t_s``, a joint speed limit) unchanged.
+        settle_s: The first configuration is held this long before the motion starts.
+        grip_dwell_s: Pause at a configuration where the fingers close or open.
+        grip_ramp_s: Time over which the finger targets move during that pause.
+        end_hold_s: The last configuration is held this long at the end.
+        horizon_s: Stop the rollout after this much simulated time (``None``: the whole plan).
+        finger_saturation_rad: Finger position error at which a finger motor reaches its torque
+            limit: the real hand is current-controlled (``hands.actuation_real``), so the closed
+            fingers squeeze with their limit torque; the servo gain is limit / this.
+        timestep_s: Physics time step (``None``: the robot build's, 2 ms).
+        solver_iterations: Constraint solver iterations (MuJoCo's default is 100).
+        ls_iterations: Line-search iterations.
+        contacts: ``"all"`` (every robot-world geom pair MuJoCo's filter allows) or ``"pairs"``
+            (explicit pairs only: hands vs rungs, legs and feet vs rungs and stringers, feet vs
+            floor; what MJX can afford, see :mod:`.pairs`).
+        record_every: Record the state every this many steps (metrics are read at the records).
+        chunk_steps: Steps per rollout call (bounds memory; the MJX program is compiled for it).
+        thresholds: Outcome thresholds.
+    """
+
+    friction: float = 2.0
+    primitive_duration_s: float | None = PAPER_CLIMB_S / PAPER_CLIMB_PRIMITIVES
+    settle_s: float = 0.5
+    grip_dwell_s: float = 0.6
+    grip_ramp_s: float = 0.3
+    end_hold_s: float = 1.0
+    horizon_s: float | None = None
+    finger_saturation_rad: float = 0.05
+    timestep_s: float | None = None
+    solver_iterations: int = 100
+    ls_iterations: int = 50
+    contacts: ContactSet = "all"
+    record_every: int = 10
+    chunk_steps: int = 500
+    thresholds: Thresholds = field(default_factory=Thresholds)
+
+    def __post_init__(self) -> None:
+        _check("friction", self.friction, 0.0, 10.0)
+        if self.primitive_duration_s is not None:
+            _check("primitive_duration_s", self.primitive_duration_s, 0.05, 600.0)
+        _check("settle_s", self.settle_s, 0.0, 60.0)
+        _check("grip_dwell_s", self.grip_dwell_s, 0.0, 60.0)
+        _check("grip_ramp_s", self.grip_ramp_s, 0.0, 60.0)
+        if self.grip_ramp_s > self.grip_dwell_s:
+            raise field_error(
+                SpecError, "grip_ramp_s", self.grip_ramp_s, f"<= grip_dwell_s ({self.grip_dwell_s})"
+            )
+        _check("end_hold_s", self.end_hold_s, 0.0, 600.0)
+        if self.horizon_s is not None:
+            _check("horizon_s", self.horizon_s, 1e-3, 1e5)
+        _check("finger_saturation_rad", self.finger_saturation_rad, 1e-3, 1.0)
+        if self.timestep_s is not None:
+            _check("timestep_s", self.timestep_s, 1e-6, 1.0)
+        for name in ("solver_iterations", "ls_iterations", "record_every", "chunk_steps"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= 100_000:
+                raise field_error(SpecError, name, value, "an integer in 1..100000")
+        if self.chunk_steps % self.record_every:
+            raise field_error(
+                SpecError,
+                "chunk_steps",
+                self.chunk_steps,
+                f"a multiple of record_every ({self.record_every})",
+            )
+        if self.contacts not in ("all", "pairs"):
+            raise field_error(SpecError, "contacts", self.contacts, "'all' or 'pairs'")
+        if not isinstance(self.thresholds, Thresholds):
+            raise field_error(SpecError, "thresholds", self.thresholds, "a Thresholds")
