@@ -124,6 +124,32 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_validate(args: argparse.Namespace) -> int:
+    from ladderjax.physics import PhysicsSettings, validate_plan
+    from ladderjax.planner.plan import load_plan
+
+    path = Path(args.plan)
+    if path.is_dir():
+        path = path / "plan.json"
+    if not path.exists():
+        raise field_error(ConfigError, "PLAN", str(args.plan), "a plan .json or its folder")
+    plan = load_plan(path)
+    settings = PhysicsSettings(friction=args.friction)
+    out = validate_plan(plan, settings=settings, backend=args.backend, threads=args.threads)
+    verdict = "completed" if out.success else f"failed: {out.reason}"
+    print(
+        f"{out.variant}: {out.primitives_completed}/{out.n_primitives} planned primitives "
+        f"completed in physics ({out.backend}, {out.simulated_s:.1f} s simulated); {verdict}"
+    )
+    for p in out.primitives:
+        reach = ", ".join(f"{k} {v * 100:.1f} cm" for k, v in p.reach_error_m.items())
+        slip = ", ".join(f"{k} {v * 100:.1f} cm" for k, v in p.slip_m.items())
+        state = "ok" if p.completed else p.reason
+        print(f"  {p.name:<11} cycle {p.cycle}  {state}  reach [{reach}]  slip [{slip}]")
+    print(f"  peak |torque| / limit {out.peak_torque_fraction:.2f}; fell {out.fell}")
+    return 0 if out.success else 1
+
+
 def _cmd_report(args: argparse.Namespace) -> int:
     from ladderjax.report import write_report
 
@@ -267,6 +293,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--rrd", type=Path, default=None, help="also write a rerun recording here")
     p.add_argument("--rrd-stride", type=int, default=1, help="record every n-th configuration")
     p.set_defaults(func=_cmd_plan)
+    p = sub.add_parser("validate", help="roll a plan out in physics and measure it")
+    p.add_argument("plan", help="a plan's .json (or the folder holding plan.json)")
+    p.add_argument("--backend", choices=["mujoco", "mjx"], default="mujoco")
+    p.add_argument("--friction", type=float, default=2.0, help="friction of every contact")
+    p.add_argument("--threads", type=int, default=1, help="MuJoCo C rollout threads")
+    p.set_defaults(func=_cmd_validate)
     p = sub.add_parser("report", help="heatmaps, failure attribution and summary.md of a sweep")
     p.add_argument(
         "results",

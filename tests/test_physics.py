@@ -219,3 +219,17 @@ def test_schedule_closes_fingers_after_landing(place_hands: Plan) -> None:
     assert motion_s == pytest.approx(31.0 / 7 + PhysicsSettings().grip_dwell_s, rel=1e-6)
     mid = interpolate(sch.t_knot_s, sch.ctrl_knot, np.array([sch.duration_s / 2]))
     assert np.isfinite(mid).all()
+
+
+def test_validate_command(capsys) -> None:
+    """``ladderjax validate`` rolls the stored plan out and says what happened; a missing plan
+    is a one-line error."""
+    from ladderjax.cli import main
+
+    plan = Path(__file__).parent / "data" / "plan_place_hands.json"
+    assert main(["validate", str(plan)]) == 0
+    out = capsys.readouterr().out
+    assert "1/1 planned primitives completed" in out and "placeHands" in out
+    assert main(["validate", "no/such/plan.json"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "PLAN" in err[0] and "no/such/plan.json" in err[0]
