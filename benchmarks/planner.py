@@ -4,9 +4,11 @@ A stratified sample of the paper's grid (``--ladders`` ladders spread over incli
 spacings) x the paper's hardware variants (``--variants`` of configs/hardware.yaml) is planned
 in ``batched`` mode (every problem in lockstep, every sample of an inner step in one call) and
 in ``sequential`` mode (one sample at a time, problems one after another, as the paper ran it),
-with the same settings and seeds. Prints, per mode: problems, wall time (setup apart), plans/s,
-median time per plan, and the success counts (mounted, fully solved, mean primitives planned);
-then the batched/sequential throughput ratio. ``--out FILE`` also writes the table.
+with the same settings and seeds (the sequential engine is compiled for one sample per call;
+compilation happens before the clocks start). Prints, per mode: problems, wall time (setup
+apart), plans/s, median time per plan, and the success counts (mounted, fully solved, mean
+primitives planned); then the batched/sequential throughput ratio. ``--out FILE`` writes the
+table too.
 
     python benchmarks/planner.py --ladders 8 --variants 4 --samples 16 --time-limit 20
 """
@@ -24,7 +26,7 @@ jax.config.update("jax_enable_x64", True)
 from ladderjax.config.grid import load_grid  # noqa: E402
 from ladderjax.config.hardware import load_hardware  # noqa: E402
 from ladderjax.planner.descent import PlannerSettings  # noqa: E402
-from ladderjax.planner.run import build_setup, plan_all  # noqa: E402
+from ladderjax.planner.run import build_setup, plan_all, warm_up  # noqa: E402
 
 
 def stratified(ladders: list, n: int) -> list:
@@ -62,8 +64,13 @@ def main() -> None:
     print(lines[0], flush=True)
     rates = {}
     for mode in args.modes.split(","):
+        # Sequential mode evaluates one sample per call: its engine is compiled for batch 1,
+        # so that it does not pay for padding to the batched engine's width.
+        run_setup = setup if mode == "batched" else build_setup(ladders, variants, settings, 1)
+        compile_s = warm_up(run_setup, settings)
+        print(f"{mode}: compiled in {compile_s:.1f} s", flush=True)
         t0 = time.perf_counter()
-        plans = plan_all(setup, settings, mode)  # type: ignore[arg-type]
+        plans = plan_all(run_setup, settings, mode)  # type: ignore[arg-type]
         wall = time.perf_counter() - t0
         rates[mode] = n / wall
         per_plan = np.median([p.timings.get("wall_s", np.nan) for p in plans])
@@ -74,7 +81,7 @@ def main() -> None:
         )
         print(lines[-1], flush=True)
         if args.details:
-            for p, plan in zip(setup.problems, plans, strict=True):
+            for p, plan in zip(run_setup.problems, plans, strict=True):
                 f = plan.first_failure()
                 why = "" if f is None else f"{f.name} {f.stage}: {f.blocking}"
                 print(f"  {p.variant.name} {p.ladder.label} {plan.n_planned} "
