@@ -4,7 +4,8 @@ What is tested here, on 2 ladders x 2 variants x 2 seeds with tiny planner setti
 mount only, one attempt, a time limit that does not bind, so rows are deterministic):
 
 - the table passes ``validate_results`` (parquet and CSV alike), has one row per (variant,
-  ladder, seed), each row's plan loads with ``load_plan`` and agrees with it, the resolved
+  ladder, seed), each row's plan loads with ``load_plan``, agrees with it and re-checks
+  feasible configuration by configuration, the resolved
   config beside it records seeds and settings, and ``ladderjax report`` reads the folder;
 - a sweep run as a subprocess with one problem per chunk, killed with SIGKILL after its first
   chunk, then resumed, ends with the uninterrupted run's table (planned 4 problems per chunk)
@@ -141,6 +142,40 @@ def test_small_sweep_writes_a_valid_table_plans_and_resolved_config(
     capsys.readouterr()
     assert main(["report", str(small_sweep), "--out", str(small_sweep.parent / "report")]) == 0
     assert (small_sweep.parent / "report" / "summary.md").is_file()
+
+
+def test_sweep_rows_plans_recheck_feasible(small_sweep: Path) -> None:
+    """Every configuration of every row's plan passes the feasibility check again (a fresh
+    context on the row's own variant model), at the stance the plan says it holds."""
+    import jax.numpy as jnp
+    import numpy as np
+    from mujoco import mjx
+
+    from ladderjax.batch_models import compile_grid
+    from ladderjax.feasibility.check import batched_check, make_context
+    from ladderjax.feasibility.holds import Stance
+    from ladderjax.physics.model import ladder_from_dict, variant_from_dict
+
+    table = read_results(small_sweep / "results.parquet")
+    chunk = 64  # fixed batch: one compiled check for every plan
+    check = None
+    n_checked = 0
+    for row in table.itertuples(index=False):
+        plan = load_plan(small_sweep / str(row.plan_path))
+        grid = compile_grid([ladder_from_dict(plan.ladder)], [variant_from_dict(plan.variant)])
+        model = grid.models[0]
+        if check is None:
+            check = batched_check(make_context(model))
+        m = mjx.put_model(model)
+        for s in range(0, plan.qpos.shape[0], chunk):
+            idx = np.arange(s, min(s + chunk, plan.qpos.shape[0]))
+            pad = np.concatenate([idx, np.full(chunk - idx.size, idx[0])])
+            st = Stance(*(np.asarray(f)[plan.stance_id[pad]] for f in plan.stances))
+            res = check(m, st, jnp.asarray(plan.qpos[pad]))
+            ok = np.asarray(res.feasible)[: idx.size]
+            assert ok.all(), (row.plan_path, idx[~ok])
+            n_checked += idx.size
+    assert n_checked >= len(table)  # at least the start configuration of every plan
 
 
 def _wait_for_first_chunk(proc: subprocess.Popen[bytes], chunks: Path, timeout_s: float) -> None:
