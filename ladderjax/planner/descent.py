@@ -177,7 +177,7 @@ def _batch(stance: Stance, k: int) -> Stance:
     return stack_stances([stance] * k)
 
 
-def _request(
+def request(
     problem: Problem,
     stance: Stance | list[Stance],
     also: Stance | list[Stance] | None,
@@ -188,6 +188,7 @@ def _request(
     mode: RequestMode,
     retract: bool = True,
 ) -> Request:
+    """A request of ``len(q_init)`` samples of one problem; a single stance is repeated."""
     k = q_init.shape[0]
 
     def b(s: Stance | list[Stance]) -> Stance:
@@ -243,7 +244,7 @@ def _sample(
     n = s.n_samples
     q_init = _perturb(problem, rng, q_ref, n, s)
     q_prior = np.repeat(q_ref[None], n, 0)
-    resp = yield _request(problem, stance, also, goal, q_init, q_prior, s.dest_iters, "any")
+    resp = yield request(problem, stance, also, goal, q_init, q_prior, s.dest_iters, "any")
     j = _pick(resp, q_ref, problem.body_qpos_adr)
     if j is None:
         raise _failure(ctx, problem.model, stage, resp)
@@ -254,6 +255,11 @@ def _holds(problem: Problem, specs: Mapping[Limb, HoldSpec], mu: float) -> dict[
     return {
         limb: to_hold(problem.model, problem.ladder, limb, spec, mu) for limb, spec in specs.items()
     }
+
+
+def start_stance(problem: Problem) -> Stance:
+    """The stance the robot starts in (both feet on the ground)."""
+    return stance_of(_holds(problem, problem.start_holds, problem.ladder.friction))
 
 
 def _primitive(
@@ -288,7 +294,7 @@ def _primitive(
 
     # 1. Lift: balance on the other holds with the moving limbs touching, unloaded.
     if old:
-        resp = yield _request(
+        resp = yield request(
             problem, s_lift, None, free_stance(), q_cur[None], q_cur[None], 0, "all"
         )
         if not resp.feasible[0]:
@@ -374,8 +380,7 @@ def plan_problem(
     n_steps = len(problem.steps)
     best: tuple[int, list[_Piece], list[Stance], list[str], _Failure | None] | None = None
     attempts = 0
-    mu = problem.ladder.friction
-    start = stance_of(_holds(problem, problem.start_holds, mu))
+    start = start_stance(problem)
     while attempts < settings.max_attempts:
         attempts += 1
         q_cur, cur = problem.q_start, dict(problem.start_holds)

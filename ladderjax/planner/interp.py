@@ -18,7 +18,13 @@ from typing import TYPE_CHECKING, NamedTuple
 import numpy as np
 
 from ladderjax.feasibility.holds import Stance, stack_stances
-from ladderjax.planner.engine import N_CONTACT_SLOTS, Request, Response, empty_response
+from ladderjax.planner.engine import (
+    N_CONTACT_SLOTS,
+    Request,
+    Response,
+    _rows,
+    empty_response,
+)
 from ladderjax.planner.holdspec import free_stance
 from ladderjax.robot.names import BODY_JOINTS
 
@@ -84,7 +90,7 @@ def _repair(
     q_init[:, body_adr] += (
         rng.uniform(-1, 1, (n, body_adr.size)) * s.repair_radius_rad * scale[:, None]
     )
-    stance = Stance(*(np.repeat(np.asarray(f)[j : j + 1], n, axis=0) for f in stances))
+    stance = _rows(stances, np.full(n, j))
     resp = yield Request(
         lane=np.full(n, lane, dtype=np.int32),
         stance=stance,

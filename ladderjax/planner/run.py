@@ -16,12 +16,18 @@ import numpy as np
 
 from ladderjax.batch_models import compile_grid
 from ladderjax.feasibility.check import CheckSettings, make_context
-from ladderjax.feasibility.holds import Limb, sole_poses, stack_stances
+from ladderjax.feasibility.holds import Limb, sole_poses
 from ladderjax.ladder.geometry import rung_points
 from ladderjax.ladder.spec import LadderSpec
-from ladderjax.planner.descent import PlannerSettings, Problem, plan_problem
-from ladderjax.planner.engine import Engine, Request, run_batched, run_sequential
-from ladderjax.planner.holdspec import HoldSpec, free_stance, stance_of, to_hold
+from ladderjax.planner.descent import (
+    PlannerSettings,
+    Problem,
+    plan_problem,
+    request,
+    start_stance,
+)
+from ladderjax.planner.engine import Engine, run_batched, run_sequential
+from ladderjax.planner.holdspec import HoldSpec, free_stance
 from ladderjax.planner.ik import make_ik_context
 from ladderjax.planner.plan import Plan
 from ladderjax.planner.primitives import Step, layout, sequence
@@ -146,21 +152,11 @@ def warm_up(setup: Setup, settings: PlannerSettings) -> float:
     """Compile the engine's functions for the settings' IK iteration counts before any
     planner's clock starts (a cutoff bounds planning, not compilation); returns seconds."""
     p = setup.problems[0]
-    start = stance_of(
-        {k: to_hold(p.model, p.ladder, k, h, p.ladder.friction) for k, h in p.start_holds.items()}
-    )
+    start = start_stance(p)
+    q = p.q_start[None]
     seconds = 0.0
     for iters in sorted({settings.dest_iters, settings.project_iters}):
-        req = Request(
-            lane=np.array([p.lane], dtype=np.int32),
-            stance=stack_stances([start]),
-            also=None,
-            goal=stack_stances([free_stance()]),
-            q_init=p.q_start[None],
-            q_prior=p.q_start[None],
-            iters=iters,
-            mode="all",
-        )
+        req = request(p, start, None, free_stance(), q, q, iters, "all")
         seconds += setup.engine.warm_up(req)
     return seconds
 
