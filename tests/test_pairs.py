@@ -211,7 +211,8 @@ def test_pair_lists_are_grouped_by_type(scenes: Scenes, pairs) -> None:
     model = scenes.stock
     env, self_ = pairs
     n_robot, n_world = robot_geoms(model).size, world_geoms(model).size
-    assert (n_robot, n_world) == (89, 11)  # floor + 8 rungs + 2 stringers
+    # 6 boxes per thigh and per shin; floor + 8 rungs + 2 stringers
+    assert (n_robot, n_world) == (101, 11)
     assert env.size == n_robot * n_world
     for p in (env, self_):
         keys = [tuple(k) for k in p.group_types.tolist()]
@@ -248,7 +249,7 @@ def test_self_pair_exclusions(scenes: Scenes, pairs) -> None:
         ("Body_Torso_hull0", "Body_RSR_hull"),  # shoulder, two links apart, overlap in stand
         ("Body_Hip_hull", "Body_RHR_hull"),  # hip yaw-roll
         ("Body_Torso_neck", "Body_NK2_hull"),  # through the geom-less Body_NK1
-        ("Body_RKP_shin2", "Body_RAR_hull1"),  # ankle pitch-roll
+        ("Body_RKP_shin5", "Body_RAR_hull1"),  # ankle pitch-roll
         ("RF1_distal_tip", "RF2_distal_tip"),  # fingers of one hand
         ("rightPalm_plate", "RF5_proximal_box"),
         ("Body_RWY_hull1", "RF5_medial_box"),  # explicit: thumb in the forearm hull
@@ -311,7 +312,9 @@ def test_stacked_model_thinner_shins(scenes: Scenes, pairs, results: Results) ->
     gaps = results.env[:, 1, touching]
     assert np.min(gaps[0]) == pytest.approx(0.003, abs=1e-6)
     closest = int(np.argmin(gaps[0]))
-    assert gaps[1, closest] - gaps[0, closest] == pytest.approx(-SHIN_DELTA_M, abs=1e-6)
+    # The rung meets the box's front face near an edge of its band: the gap shrinks by the face's
+    # move to within a few micrometres (the capsule's curvature at the edge).
+    assert gaps[1, closest] - gaps[0, closest] == pytest.approx(-SHIN_DELTA_M, abs=1e-5)
     # The thin model's shin distances are MuJoCo's on the thin model (sizes come from the stack).
     shin_env = np.isin(env.geom1, shins) | np.isin(env.geom2, shins)
     geom1, geom2 = env.geom1[shin_env], env.geom2[shin_env]

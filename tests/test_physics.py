@@ -71,6 +71,18 @@ def hold() -> Plan:
     return load_plan(DATA / "hold_lean_back")
 
 
+def _part(geom: str) -> str:
+    """A hand's geoms (palm, fingers, wrist housing) as one part: which finger box of a closing
+    grasp crosses the force threshold differs between the engines (see the peaks below)."""
+    for side, names in (
+        ("left", ("LF", "leftPalm", "Body_LWP")),
+        ("right", ("RF", "rightPalm", "Body_RWP")),
+    ):
+        if geom.startswith(names):
+            return f"{side}_hand"
+    return geom
+
+
 def _summary(o: Outcome) -> tuple:
     """Outcome fields that must agree between engines (metrics rounded to their noise)."""
     return (
@@ -80,7 +92,7 @@ def _summary(o: Outcome) -> tuple:
         o.diverged,
         o.fell,
         tuple(p.completed for p in o.primitives),
-        sorted((u.robot_geom, u.world_geom) for u in o.unplanned if u.peak_force_n > 20.0),
+        sorted({(_part(u.robot_geom), u.world_geom) for u in o.unplanned if u.peak_force_n > 20.0}),
     )
 
 

@@ -5,7 +5,7 @@ MJX evaluates every candidate geom pair at every step, so the collision set sets
 clear of the ladder, so the contacts that decide a climb are the ones listed here:
 
 * each hand (wrist housing, palm plate, every finger box and tip) vs every rung;
-* each lower leg (thigh's knee band, the three shin bands), ankle and foot vs every rung and
+* each lower leg (the thigh's two knee bands, the shin's bands), ankle and foot vs every rung and
   both stringers (the paper's failure: lower legs pushing the robot off the ladder);
 * each sole vs the floor.
 
@@ -19,11 +19,19 @@ import mujoco
 
 from ladderjax.feasibility.pairs import subtree_bodies
 from ladderjax.ladder.build import LadderNames
-from ladderjax.robot.names import FOOT_BODY, SHIN_BODY, SIDES, THIGH_BODY, WRIST_BODY
+from ladderjax.robot.names import (
+    FOOT_BODY,
+    N_LEG_BANDS,
+    SHIN_BODY,
+    SIDES,
+    THIGH_BODY,
+    WRIST_BODY,
+)
 from ladderjax.scene import FLOOR_GEOM
 
-# The thigh's lowest band (the knee) and the ankle bodies' housings touch rungs when climbing.
-_KNEE_SUFFIX = "thigh2"
+# The thigh's two lowest bands (the knee) and the ankle bodies' housings touch rungs when
+# climbing.
+_KNEE_SUFFIXES = tuple(f"thigh{b}" for b in (N_LEG_BANDS - 2, N_LEG_BANDS - 1))
 _ANKLE_BODIES = {"R": ("Body_RAP", "Body_RAR"), "L": ("Body_LAP", "Body_LAR")}
 
 
@@ -49,7 +57,7 @@ def contact_pairs(spec: mujoco.MjSpec, ladder: LadderNames) -> list[tuple[str, s
         hand = subtree_bodies(model, model.body(WRIST_BODY[side]).id)
         pairs += [(g, r) for g in _body_geoms(model, hand) for r in rungs]
     for side in SIDES:
-        leg = [f"{THIGH_BODY[side]}_{_KNEE_SUFFIX}"]
+        leg = [f"{THIGH_BODY[side]}_{suffix}" for suffix in _KNEE_SUFFIXES]
         leg += _body_geoms(model, {model.body(SHIN_BODY[side]).id})
         ankle = {model.body(b).id for b in _ANKLE_BODIES[side]}
         leg += _body_geoms(model, ankle | {model.body(FOOT_BODY[side]).id})

@@ -6,8 +6,11 @@
 from __future__ import annotations
 
 import logging
+import multiprocessing
+import os
 import time
 from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from typing import Literal
 
@@ -35,6 +38,7 @@ from ladderjax.planner.seeds import primitive_seeds
 from ladderjax.robot.keyframe import standing_qpos
 from ladderjax.robot.names import Side
 from ladderjax.scene import scene_spec
+from ladderjax.variants.apply import apply_variant
 from ladderjax.variants.hardware import HardwareVariant
 
 log = logging.getLogger(__name__)
@@ -97,6 +101,36 @@ def check_reachable(ladder: LadderSpec, steps: Sequence[Step]) -> None:
                 )
 
 
+# Below this many seed sets, spawning worker processes costs more than it saves.
+PARALLEL_SEEDS_MIN = 4
+
+LegGeometry = tuple[float, float]
+
+
+def leg_geometry(variant: HardwareVariant) -> LegGeometry:
+    """What of a variant the seeds depend on: its leg pitch ranges and its shins."""
+    return (variant.leg_pitch_extra_deg, variant.shin_thickness_delta_m)
+
+
+def _seed_job(job: tuple[LadderSpec, LegGeometry, int]) -> tuple:
+    """Start, stance sequence, seeds and standing configuration of one ladder for robots of
+    one leg geometry (a process pool's unit of work)."""
+    ladder, (pitch_deg, shin_m), rungs = job
+    spec = scene_spec(ladder).spec
+    if (pitch_deg, shin_m) != (0.0, 0.0):
+        legs = HardwareVariant(
+            name="legs", leg_pitch_extra_deg=pitch_deg, shin_thickness_delta_m=shin_m
+        )
+        spec = apply_variant(spec, legs)
+    model = spec.compile()
+    steps = sequence(rungs)
+    q_stand = start_qpos(model, ladder)
+    start = start_holds(model, q_stand)
+    holds = stance_sequence(ladder, steps, start)
+    seeds = primitive_seeds(model, ladder, steps, holds, q_stand)
+    return start, holds, seeds, q_stand
+
+
 @dataclass(frozen=True, eq=False)
 class Setup:
     """Everything the planner needs for a set of problems (built by :func:`build_setup`)."""
@@ -113,10 +147,14 @@ def build_setup(
     settings: PlannerSettings,
     batch: int = 64,
     check_settings: CheckSettings | None = None,
+    seed_workers: int | None = None,
 ) -> Setup:
-    """Compile and stack the (variant, ladder) scenes, compute the mink seeds per ladder.
+    """Compile and stack the (variant, ladder) scenes, compute the mink seeds per ladder (and
+    per leg geometry of the variants).
 
     Problems are variant-major (``v * len(ladders) + l``), as :func:`compile_grid` stacks them.
+    The seed sets are computed in ``seed_workers`` processes (default: one per CPU core) when
+    there are at least ``PARALLEL_SEEDS_MIN`` of them.
     """
     t0 = time.perf_counter()
     grid = compile_grid(ladders, variants)
@@ -124,27 +162,34 @@ def build_setup(
     engine = Engine(grid.stacked, ctx, make_ik_context(grid.models[0], ctx), batch=batch)
     build_s = time.perf_counter() - t0
     steps = sequence(settings.rungs)
-    t1 = time.perf_counter()
-    per_ladder = []
     for ladder in ladders:
         check_reachable(ladder, steps)
-        stock = scene_spec(ladder).spec.compile()
-        q_stand = start_qpos(stock, ladder)
-        start = start_holds(stock, q_stand)
-        holds = stance_sequence(ladder, steps, start)
-        seeds = primitive_seeds(stock, ladder, steps, holds, q_stand)
-        per_ladder.append((start, holds, seeds, q_stand))
-    seeds_s = time.perf_counter() - t1
+    t1 = time.perf_counter()
+    # Seeds per ladder and leg geometry: variants that change neither the leg pitch ranges nor
+    # the shins share the stock robot's seeds (their own IK and checks adapt them); the others
+    # get their own, since the legs' clearance to the rungs decides the foot holds' poses.
+    keys = sorted({(li, leg_geometry(v)) for v in variants for li in range(len(ladders))})
+    jobs = [(ladders[li], legs, settings.rungs) for li, legs in keys]
+    workers = min(len(jobs), os.cpu_count() or 1) if seed_workers is None else seed_workers
+    if workers > 1 and len(jobs) >= PARALLEL_SEEDS_MIN:
+        # Separate processes (spawned: the parent may hold JAX's threads), one seed set each.
+        ctx = multiprocessing.get_context("spawn")
+        with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+            results = list(pool.map(_seed_job, jobs))
+    else:
+        results = [_seed_job(job) for job in jobs]
+    cache = dict(zip(keys, results, strict=True))
     problems = []
     for v, variant in enumerate(variants):
         for li, ladder in enumerate(ladders):
-            start, holds, seeds, q_stand = per_ladder[li]
             lane = v * len(ladders) + li
+            start, holds, seeds, q_stand = cache[(li, leg_geometry(variant))]
             problems.append(
                 Problem(
                     ladder, variant, lane, grid.models[lane], steps, holds, start, seeds, q_stand
                 )
             )
+    seeds_s = time.perf_counter() - t1
     return Setup(tuple(problems), engine, build_s, seeds_s)
 
 

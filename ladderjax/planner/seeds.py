@@ -27,7 +27,10 @@ from ladderjax.ladder.geometry import rung_points
 from ladderjax.ladder.spec import LadderSpec
 from ladderjax.planner.holdspec import HoldSpec
 from ladderjax.planner.primitives import Step
+from ladderjax.planner.primitives.base import HAND_APPROACH_M
+from ladderjax.planner.sagittal import Search
 from ladderjax.robot.names import (
+    ARM_JOINTS,
     BODY_JOINTS,
     FOOT_BODY,
     ROOT_BODY,
@@ -44,6 +47,15 @@ POSTURE_COST = 1e-2
 COM_COST = 5.0
 TORSO_COST = 0.1  # draws the torso upright, facing the ladder
 LEG_CLEARANCE_M = 0.01
+ARM_RESTARTS = 4  # perturbed arm starts, beside the previous and the standing arms
+ARM_PERTURB_RAD = 0.6
+ARM_SEED = 0  # the perturbations are reproducible
+# Joints a sagittal pose sets besides the root: the waist and every leg joint (hip yaw and ankle
+# roll at their standing values).
+LEG_POSE_JOINTS = (
+    "TSY",
+    *(f"{s}{j}" for s in "LR" for j in ("HY", "HR", "HP", "KP", "AP", "AR")),
+)
 
 
 def _frame(limb: Limb, spec: HoldSpec, ladder: LadderSpec) -> tuple[str, np.ndarray, float]:
@@ -109,6 +121,27 @@ def _mink_model(model: mujoco.MjModel) -> mujoco.MjModel:
     return out
 
 
+def _with_arms(q: np.ndarray, arms_from: np.ndarray, arm_adr: np.ndarray) -> np.ndarray:
+    out = np.array(q)
+    out[arm_adr] = arms_from[arm_adr]
+    return out
+
+
+def _hand_error_m(
+    model: mujoco.MjModel, ladder: LadderSpec, stance: Mapping[Limb, HoldSpec], q: np.ndarray
+) -> float:
+    """Largest distance from a held hand's push point to its hold."""
+    data = mujoco.MjData(model)
+    data.qpos[:] = q
+    mujoco.mj_kinematics(model, data)
+    worst = 0.0
+    for limb, spec in stance.items():
+        if limb.endswith("hand") and spec.kind == "rung":
+            site, target, _ = _frame(limb, spec, ladder)
+            worst = max(worst, float(np.linalg.norm(data.site(site).xpos - target)))
+    return worst
+
+
 def _nominal(model: mujoco.MjModel, q: np.ndarray, joints: Mapping[str, float]) -> np.ndarray:
     out = np.array(q)
     for name, value in joints.items():
@@ -123,6 +156,7 @@ def _tasks(
     stance: Mapping[Limb, HoldSpec],
     q_now: np.ndarray,
     moving: Mapping[str, np.ndarray],
+    nominal: np.ndarray | None = None,
 ) -> list[mink.Task]:
     """mink tasks toward ``stance``, with the limbs in ``moving`` sent to those points (a
     waypoint, position only) instead of their holds."""
@@ -153,9 +187,111 @@ def _tasks(
     torso.set_target(mink.SE3.from_rotation_and_translation(mink.SO3.identity(), np.zeros(3)))
     tasks.append(torso)
     posture = mink.PostureTask(model, cost=POSTURE_COST)
-    posture.set_target(_nominal(model, q_now, step.primitive.nominal_rad))
+    posture.set_target(
+        _nominal(model, q_now, step.primitive.nominal_rad) if nominal is None else nominal
+    )
     tasks.append(posture)
     return tasks
+
+
+class _Chain:
+    """mink's state for one ladder's chain of seeds: the configuration, the limits, and which
+    degrees of freedom move (the fingers never do; with the body held at a sagittal pose only
+    the arms do)."""
+
+    def __init__(self, model: mujoco.MjModel, ladder: LadderSpec, q_start: np.ndarray):
+        self.model = model
+        self.ladder = ladder
+        self.cfg = mink.Configuration(model, np.array(q_start))
+        self.limits = [
+            mink.ConfigurationLimit(model),
+            mink.CollisionAvoidanceLimit(
+                model,
+                avoid_pairs(model),
+                minimum_distance_from_collisions=LEG_CLEARANCE_M,
+                collision_detection_distance=0.05,
+            ),
+        ]
+        moved = {int(model.joint(ROOT_JOINT).id)} | {int(model.joint(j).id) for j in BODY_JOINTS}
+        arms = {int(model.joint(j).id) for side in "LR" for j in ARM_JOINTS[side]}
+        jnt = model.dof_jntid
+        fingers = np.array([int(jnt[i]) not in moved for i in range(model.nv)], dtype=bool)
+        not_arms = np.array([int(jnt[i]) not in arms for i in range(model.nv)], dtype=bool)
+        self.frozen = {False: fingers, True: fingers | not_arms}
+        # Frozen in mink's QP (zeroing their velocities afterwards leaves the others with a
+        # step computed as if they had moved).
+        self.freeze = {
+            k: mink.DofFreezingTask(model, np.flatnonzero(v).tolist())
+            for k, v in self.frozen.items()
+        }
+        self.arm_adr = np.array([int(model.jnt_qposadr[j]) for j in sorted(arms)])
+
+    def run(
+        self,
+        q_from: np.ndarray,
+        step: Step,
+        stance: Mapping[Limb, HoldSpec],
+        targets: Sequence[tuple[Mapping[str, np.ndarray], int]],
+        arms_only: bool,
+        nominal: np.ndarray | None,
+    ) -> np.ndarray:
+        """mink from ``q_from`` through ``targets`` (moving limbs' waypoints, steps each). The
+        arms alone move without the collision limit: started wherever the torso's move left
+        them, a hand inside a rung could not leave it otherwise."""
+        cfg = self.cfg
+        cfg.update(q_from)
+        limits = self.limits[:1] if arms_only else self.limits
+        for moving, steps_here in targets:
+            tasks = _tasks(self.model, self.ladder, step, stance, cfg.q, moving, nominal)
+            for _ in range(steps_here):
+                vel = mink.solve_ik(
+                    cfg,
+                    tasks,
+                    MINK_DT,
+                    "daqp",
+                    damping=1e-3,
+                    limits=limits,
+                    constraints=[self.freeze[arms_only]],
+                )
+                vel[self.frozen[arms_only]] = 0.0
+                cfg.integrate_inplace(vel, MINK_DT)
+        return np.array(cfg.q)
+
+
+def _targets(
+    step: Step,
+    stance: Mapping[Limb, HoldSpec],
+    prev: Mapping[Limb, HoldSpec],
+    ladder: LadderSpec,
+    on_rung: bool,
+    n_steps: int,
+) -> list[tuple[Mapping[str, np.ndarray], int]]:
+    """The waypoints of a seed's chain: the moving limbs go through the primitive's lift-off,
+    via and approach points, held there for a few steps, so the seed comes from above the
+    rung, not through it. With the body at a sagittal pose (``on_rung``) the feet are placed
+    already, and every held hand first goes to its approach point above its rung (the arms kept
+    their joint values, not their hands' places)."""
+    prim = step.primitive
+    moving: list[Limb] = [limb for limb in prim.limbs if not (on_rung and limb.endswith("foot"))]
+    targets: list[tuple[Mapping[str, np.ndarray], int]] = []
+    old = {limb: _frame(limb, prev[limb], ladder)[1] for limb in moving if limb in prev}
+    new = {limb: _frame(limb, stance[limb], ladder)[1] for limb in moving}
+    if on_rung:
+        held = {
+            limb: _frame(limb, spec, ladder)[1] + np.asarray(HAND_APPROACH_M)
+            for limb, spec in stance.items()
+            if limb.endswith("hand") and spec.kind == "rung" and limb not in moving
+        }
+        if held:
+            targets.append((held, WAYPOINT_STEPS))
+    if moving:
+        if prim.lift_m is not None and old:
+            targets.append(({k: v + prim.lift_m for k, v in old.items()}, WAYPOINT_STEPS))
+        if prim.via_m is not None:
+            targets.append(({k: v + prim.via_m for k, v in new.items()}, WAYPOINT_STEPS))
+        targets.append(({k: v + prim.approach_m for k, v in new.items()}, WAYPOINT_STEPS))
+    targets.append(({}, n_steps))
+    return targets
 
 
 def primitive_seeds(
@@ -168,8 +304,14 @@ def primitive_seeds(
 ) -> np.ndarray:
     """Seed configuration of every step's destination stance.
 
+    Stances with a foot on a rung start from the sagittal pose (:mod:`.sagittal`) whose legs
+    clear the rungs: the root, the waist and the legs take it and only the arms move in mink
+    (mink moving the legs as well folds them back into the rung above the foot; the planner's
+    IK closes the pose's few millimetres at the feet), from a few starts of the arms, keeping
+    the one whose hands end nearest their holds.
+
     Args:
-        model: The scene (stock robot + this ladder).
+        model: The scene (this robot variant + this ladder).
         ladder: The ladder.
         steps: The primitive instances.
         holds: For each step, every limb's hold at its destination stance.
@@ -180,43 +322,36 @@ def primitive_seeds(
         (len(steps), nq) seeds.
     """
     model = _mink_model(model)
-    cfg = mink.Configuration(model, np.array(q_start))
-    limits = [
-        mink.ConfigurationLimit(model),
-        mink.CollisionAvoidanceLimit(
-            model,
-            avoid_pairs(model),
-            minimum_distance_from_collisions=LEG_CLEARANCE_M,
-            collision_detection_distance=0.05,
-        ),
-    ]
-    moved = {int(model.joint(ROOT_JOINT).id)} | {int(model.joint(j).id) for j in BODY_JOINTS}
-    fixed_dof = np.array(
-        [int(model.dof_jntid[i]) not in moved for i in range(model.nv)], dtype=bool
-    )
+    chain = _Chain(model, ladder, q_start)
+    search = Search(model, ladder, q_start)
+    rng = np.random.default_rng(ARM_SEED)
+    body_adr = np.array([int(model.joint(j).qposadr[0]) for j in LEG_POSE_JOINTS], dtype=int)
     seeds = []
+    q = np.array(q_start)
     prev: Mapping[Limb, HoldSpec] = {}
     for step, stance in zip(steps, holds, strict=True):
-        prim = step.primitive
-        # The moving limbs go through the primitive's waypoints (lift-off, via, approach),
-        # held there for a few steps, so the seed comes from above the rung, not through it.
-        targets: list[tuple[Mapping[str, np.ndarray], int]] = []
-        old = {limb: _frame(limb, prev[limb], ladder)[1] for limb in prim.limbs if limb in prev}
-        new = {limb: _frame(limb, stance[limb], ladder)[1] for limb in prim.limbs}
-        if prim.lift_m is not None and old:
-            targets.append(({k: v + prim.lift_m for k, v in old.items()}, WAYPOINT_STEPS))
-        if prim.via_m is not None:
-            targets.append(({k: v + prim.via_m for k, v in new.items()}, WAYPOINT_STEPS))
-        targets.append(({k: v + prim.approach_m for k, v in new.items()}, WAYPOINT_STEPS))
-        targets.append(({}, n_steps))
-        for moving, steps_here in targets:
-            tasks = _tasks(model, ladder, step, stance, cfg.q, moving)
-            for _ in range(steps_here):
-                vel = mink.solve_ik(cfg, tasks, MINK_DT, "daqp", damping=1e-3, limits=limits)
-                # Only the root and the body joints move (the planner's IK moves no more);
-                # the fingers keep the start's values (mink knows nothing of their coupling).
-                vel[fixed_dof] = 0.0
-                cfg.integrate_inplace(vel, MINK_DT)
-        seeds.append(np.array(cfg.q))
+        on_rung = any(s.kind == "rung" for limb, s in stance.items() if limb.endswith("foot"))
+        targets = _targets(step, stance, prev, ladder, on_rung, n_steps)
+        if not on_rung:
+            q = chain.run(q, step, stance, targets, arms_only=False, nominal=None)
+        else:
+            pose = search.search(stance)
+            q = np.array(q)
+            q[:7] = pose.qpos[:7]
+            q[body_adr] = pose.qpos[body_adr]
+            # The arms from their previous joint values, the standing arms, and perturbations.
+            starts = [q, _with_arms(q, q_start, chain.arm_adr)]
+            for k in range(ARM_RESTARTS):
+                start = np.array(starts[k % 2])
+                start[chain.arm_adr] += rng.uniform(
+                    -ARM_PERTURB_RAD, ARM_PERTURB_RAD, len(chain.arm_adr)
+                )
+                starts.append(start)
+            results = [
+                chain.run(x, step, stance, targets, arms_only=True, nominal=q) for x in starts
+            ]
+            errors = [_hand_error_m(model, ladder, stance, x) for x in results]
+            q = results[int(np.argmin(errors))]
+        seeds.append(np.array(q))
         prev = stance
     return np.stack(seeds)

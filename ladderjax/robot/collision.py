@@ -21,10 +21,15 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from ladderjax.robot.facts import Box, aabb_box, facts, right_name
+from ladderjax.robot.names import N_LEG_BANDS
 
 # Band cuts (body-frame z, m) of the thigh and shin boxes: the sections at these heights belong
-# to both neighbouring bands so the boxes overlap there and leave no gap.
-_BAND_CUTS_Z_M = (-0.08, -0.20)
+# to both neighbouring bands so the boxes overlap there and leave no gap. Six bands follow the
+# shells' taper toward the knee and the ankle within 1 cm (three bands overstated the thigh
+# near the knee by up to 6 cm, the shin above the ankle by 2 cm: the clearance that decides
+# whether a leg passes the rung above its foot).
+_BAND_CUTS_Z_M = (0.0, -0.06, -0.12, -0.20, -0.26)
+assert len(_BAND_CUTS_Z_M) + 1 == N_LEG_BANDS
 
 
 class CollisionBox(NamedTuple):

@@ -64,7 +64,8 @@ SHIN_BODY = {"R": "Body_RKP", "L": "Body_LKP"}
 THIGH_BODY = {"R": "Body_RHP", "L": "Body_LHP"}
 WRIST_BODY = {"R": "Body_RWP", "L": "Body_LWP"}
 HEAD_BODY = "Body_NK2"
-N_SHIN_BANDS = 3
+N_LEG_BANDS = 6  # collision boxes per thigh and per shin (robot/collision.py)
+N_SHIN_BANDS = N_LEG_BANDS
 
 
 def hand_site(side: Side, which: Literal["push", "pull", "grasp"]) -> str:
@@ -83,7 +84,7 @@ def foot_site(side: Side, which: Literal["mid", "ball", "sole"] | int) -> str:
 
 
 def shin_geom(side: Side, band: int) -> str:
-    """Collision boxes of the lower leg, top (knee cap) band 0 to bottom band 2."""
+    """Collision boxes of the lower leg, top (knee cap) band 0 to the bottom band."""
     return f"{SHIN_BODY[side]}_shin{band}"
 
 

@@ -27,15 +27,21 @@
             <body name="Body_RHP" pos="-0.052 -0.065575 0">
               <inertial pos="0.019505 0.059577 -0.175202" quat="0.998998 -0.0176755 0.00819062 -0.0402852" mass="3.05671" diaginertia="0.0320084 0.0296837 0.00905165"/>
               <joint name="RHP" range="-1.91986 1.91986" armature="0.2" damping="0.1" axis="0 1 0"/>
-              <geom name="Body_RHP_thigh0" size="0.0628 0.0647 0.0637" pos="0.0153 0.0597 -0.0163" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
-              <geom name="Body_RHP_thigh1" size="0.06205 0.0644 0.06" pos="0.02435 0.0616 -0.14" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
-              <geom name="Body_RHP_thigh2" size="0.06045 0.0587 0.06365" pos="0.01315 0.0648 -0.26365" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
+              <geom name="Body_RHP_thigh0" size="0.0507 0.06305 0.0237" pos="0.0032 0.05805 0.0237" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
+              <geom name="Body_RHP_thigh1" size="0.058 0.0639 0.03" pos="0.0105 0.0589 -0.03" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
+              <geom name="Body_RHP_thigh2" size="0.06205 0.0644 0.03" pos="0.02435 0.0616 -0.09" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
+              <geom name="Body_RHP_thigh3" size="0.05635 0.06315 0.04" pos="0.03005 0.06285 -0.16" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
+              <geom name="Body_RHP_thigh4" size="0.05 0.0587 0.03" pos="0.0236 0.0648 -0.23" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
+              <geom name="Body_RHP_thigh5" size="0.04745 0.05415 0.03365" pos="0.00015 0.06535 -0.29365" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
               <body name="Body_RKP" pos="0 0.044501 -0.280007">
                 <inertial pos="0.012825 0.007276 -0.171431" quat="0.99532 -0.0892604 0.0361896 -0.00780236" mass="1.96091" diaginertia="0.0252688 0.0231257 0.0057683"/>
                 <joint name="RKP" range="-0.069813 2.53073" armature="0.128" damping="0.1" axis="0 1 0"/>
-                <geom name="Body_RKP_shin0" size="0.04865 0.059 0.05845" pos="0.01175 0.019 -0.02155" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
-                <geom name="Body_RKP_shin1" size="0.03915 0.06435 0.06" pos="0.02125 0.01715 -0.14" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
-                <geom name="Body_RKP_shin2" size="0.05205 0.0642 0.0612" pos="0.00745 0.0152 -0.2612" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
+                <geom name="Body_RKP_shin0" size="0.03795 0.0375 0.01845" pos="0.00105 0.0355 0.01845" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
+                <geom name="Body_RKP_shin1" size="0.04455 0.0375 0.03" pos="0.00765 0.0355 -0.03" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
+                <geom name="Body_RKP_shin2" size="0.03915 0.0625 0.03" pos="0.02125 0.019 -0.09" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
+                <geom name="Body_RKP_shin3" size="0.039 0.06435 0.04" pos="0.0211 0.01715 -0.16" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
+                <geom name="Body_RKP_shin4" size="0.0388 0.0642 0.03" pos="0.0207 0.0152 -0.23" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
+                <geom name="Body_RKP_shin5" size="0.0424 0.062 0.0312" pos="-0.0022 0.013 -0.2912" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
                 <body name="Body_RAP" pos="0 -0.024755 -0.279942">
                   <inertial pos="0.01987 0.045969 0.011507" quat="0.398379 0.546725 0.66368 0.319241" mass="1.77219" diaginertia="0.00359577 0.00323339 0.00229257"/>
                   <joint name="RAP" range="-1.88496 2.19911" armature="0.3125" damping="0.1" axis="0 1 0"/>
@@ -73,15 +79,21 @@
             <body name="Body_LHP" pos="-0.0529 0.065575 0">
               <inertial pos="0.019505 -0.059577 -0.175202" quat="0.998998 0.0176755 0.00819062 0.0402852" mass="3.05671" diaginertia="0.0320084 0.0296837 0.00905165"/>
               <joint name="LHP" range="-1.91986 1.91986" armature="0.2" damping="0.1" axis="0 1 0"/>
-              <geom name="Body_LHP_thigh0" size="0.0628 0.0647 0.0637" pos="0.0153 -0.0597 -0.0163" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
-              <geom name="Body_LHP_thigh1" size="0.06205 0.0644 0.06" pos="0.02435 -0.0616 -0.14" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
-              <geom name="Body_LHP_thigh2" size="0.06045 0.0587 0.06365" pos="0.01315 -0.0648 -0.26365" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
+              <geom name="Body_LHP_thigh0" size="0.0507 0.06305 0.0237" pos="0.0032 -0.05805 0.0237" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
+              <geom name="Body_LHP_thigh1" size="0.058 0.0639 0.03" pos="0.0105 -0.0589 -0.03" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
+              <geom name="Body_LHP_thigh2" size="0.06205 0.0644 0.03" pos="0.02435 -0.0616 -0.09" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
+              <geom name="Body_LHP_thigh3" size="0.05635 0.06315 0.04" pos="0.03005 -0.06285 -0.16" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
+              <geom name="Body_LHP_thigh4" size="0.05 0.0587 0.03" pos="0.0236 -0.0648 -0.23" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
+              <geom name="Body_LHP_thigh5" size="0.04745 0.05415 0.03365" pos="0.00015 -0.06535 -0.29365" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
               <body name="Body_LKP" pos="0 -0.044501 -0.280007">
                 <inertial pos="0.012825 -0.007276 -0.171431" quat="0.99532 0.0892604 0.0361896 0.00780236" mass="1.96091" diaginertia="0.0252688 0.0231257 0.0057683"/>
                 <joint name="LKP" range="-0.069813 2.47837" armature="0.128" damping="0.1" axis="0 1 0"/>
-                <geom name="Body_LKP_shin0" size="0.04865 0.059 0.05845" pos="0.01175 -0.019 -0.02155" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
-                <geom name="Body_LKP_shin1" size="0.03915 0.06435 0.06" pos="0.02125 -0.01715 -0.14" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
-                <geom name="Body_LKP_shin2" size="0.05205 0.0642 0.0612" pos="0.00745 -0.0152 -0.2612" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
+                <geom name="Body_LKP_shin0" size="0.03795 0.0375 0.01845" pos="0.00105 -0.0355 0.01845" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
+                <geom name="Body_LKP_shin1" size="0.04455 0.0375 0.03" pos="0.00765 -0.0355 -0.03" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
+                <geom name="Body_LKP_shin2" size="0.03915 0.0625 0.03" pos="0.02125 -0.019 -0.09" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
+                <geom name="Body_LKP_shin3" size="0.039 0.06435 0.04" pos="0.0211 -0.01715 -0.16" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
+                <geom name="Body_LKP_shin4" size="0.0388 0.0642 0.03" pos="0.0207 -0.0152 -0.23" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
+                <geom name="Body_LKP_shin5" size="0.0424 0.062 0.0312" pos="-0.0022 -0.013 -0.2912" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
                 <body name="Body_LAP" pos="0 0.024755 -0.279942">
                   <inertial pos="0.01987 -0.045969 0.011507" quat="0.319241 0.66368 0.546725 0.398379" mass="1.77219" diaginertia="0.00359577 0.00323339 0.00229257"/>
                   <joint name="LAP" range="-1.88496 2.19911" armature="0.3125" damping="0.1" axis="0 1 0"/>

@@ -30,15 +30,21 @@
             <body name="Body_RHP" pos="-0.052 -0.065575 0">
               <inertial pos="0.019505 0.059577 -0.175202" quat="0.998998 -0.0176755 0.00819062 -0.0402852" mass="3.05671" diaginertia="0.0320084 0.0296837 0.00905165"/>
               <joint name="RHP" range="-1.48353 1.6057" armature="0.2" damping="0.1" axis="0 1 0"/>
-              <geom name="Body_RHP_thigh0" size="0.0694 0.07655 0.0658" pos="0.0179 0.05895 -0.0142" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
-              <geom name="Body_RHP_thigh1" size="0.0697 0.07655 0.06" pos="0.0236 0.05895 -0.14" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
-              <geom name="Body_RHP_thigh2" size="0.07235 0.0731 0.06575" pos="0.02095 0.0624 -0.26575" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
+              <geom name="Body_RHP_thigh0" size="0.05535 0.07445 0.0258" pos="0.00385 0.06095 0.0258" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
+              <geom name="Body_RHP_thigh1" size="0.0656 0.0756 0.03" pos="0.0141 0.0598 -0.03" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
+              <geom name="Body_RHP_thigh2" size="0.0682 0.07655 0.03" pos="0.0221 0.05895 -0.09" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
+              <geom name="Body_RHP_thigh3" size="0.0665 0.07545 0.04" pos="0.0268 0.06005 -0.16" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
+              <geom name="Body_RHP_thigh4" size="0.0628 0.0731 0.03" pos="0.0305 0.0624 -0.23" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
+              <geom name="Body_RHP_thigh5" size="0.0572 0.07095 0.03575" pos="0.0058 0.06455 -0.29575" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
               <body name="Body_RKP" pos="0 0.044501 -0.280007">
                 <inertial pos="0.012825 0.007276 -0.171431" quat="0.99532 -0.0892604 0.0361896 -0.00780236" mass="1.96091" diaginertia="0.0252688 0.0231257 0.0057683"/>
                 <joint name="RKP" range="-0.069813 2.60054" armature="0.128" damping="0.1" axis="0 1 0"/>
-                <geom name="Body_RKP_shin0" size="0.0673 0.0711 0.0657" pos="0.0159 0.0199 -0.0143" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
-                <geom name="Body_RKP_shin1" size="0.0653 0.07645 0.06" pos="0.0179 0.01455 -0.14" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
-                <geom name="Body_RKP_shin2" size="0.058 0.07645 0.0629" pos="0.0085 0.01455 -0.2629" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
+                <geom name="Body_RKP_shin0" size="0.05535 0.05755 0.0257" pos="0.00395 0.02535 0.0257" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
+                <geom name="Body_RKP_shin1" size="0.06405 0.0708 0.03" pos="0.01265 0.0201 -0.03" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
+                <geom name="Body_RKP_shin2" size="0.05775 0.0729 0.03" pos="0.02545 0.0181 -0.09" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
+                <geom name="Body_RKP_shin3" size="0.0641 0.07645 0.04" pos="0.0167 0.01455 -0.16" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
+                <geom name="Body_RKP_shin4" size="0.058 0.07645 0.03" pos="0.0085 0.01455 -0.23" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
+                <geom name="Body_RKP_shin5" size="0.04715 0.0744 0.0329" pos="-0.00115 0.0166 -0.2929" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
                 <body name="Body_RAP" pos="0 -0.024755 -0.279942">
                   <inertial pos="0.01987 0.045969 0.011507" quat="0.398379 0.546725 0.66368 0.319241" mass="1.77219" diaginertia="0.00359577 0.00323339 0.00229257"/>
                   <joint name="RAP" range="-1.29154 1.69297" armature="0.3125" damping="0.1" axis="0 1 0"/>
@@ -77,15 +83,21 @@
             <body name="Body_LHP" pos="-0.0529 0.065575 0">
               <inertial pos="0.019505 -0.059577 -0.175202" quat="0.998998 0.0176755 0.00819062 0.0402852" mass="3.05671" diaginertia="0.0320084 0.0296837 0.00905165"/>
               <joint name="LHP" range="-1.48353 1.6057" armature="0.2" damping="0.1" axis="0 1 0"/>
-              <geom name="Body_LHP_thigh0" size="0.0694 0.07655 0.0658" pos="0.0179 -0.05895 -0.0142" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
-              <geom name="Body_LHP_thigh1" size="0.0697 0.07655 0.06" pos="0.0236 -0.05895 -0.14" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
-              <geom name="Body_LHP_thigh2" size="0.07235 0.0731 0.06575" pos="0.02095 -0.0624 -0.26575" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
+              <geom name="Body_LHP_thigh0" size="0.05535 0.07445 0.0258" pos="0.00385 -0.06095 0.0258" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
+              <geom name="Body_LHP_thigh1" size="0.0656 0.0756 0.03" pos="0.0141 -0.0598 -0.03" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
+              <geom name="Body_LHP_thigh2" size="0.0682 0.07655 0.03" pos="0.0221 -0.05895 -0.09" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
+              <geom name="Body_LHP_thigh3" size="0.0665 0.07545 0.04" pos="0.0268 -0.06005 -0.16" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
+              <geom name="Body_LHP_thigh4" size="0.0628 0.0731 0.03" pos="0.0305 -0.0624 -0.23" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
+              <geom name="Body_LHP_thigh5" size="0.0572 0.07095 0.03575" pos="0.0058 -0.06455 -0.29575" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
               <body name="Body_LKP" pos="0 -0.044501 -0.280007">
                 <inertial pos="0.012825 -0.007276 -0.171431" quat="0.99532 0.0892604 0.0361896 0.00780236" mass="1.96091" diaginertia="0.0252688 0.0231257 0.0057683"/>
                 <joint name="LKP" range="-0.069813 2.60054" armature="0.128" damping="0.1" axis="0 1 0"/>
-                <geom name="Body_LKP_shin0" size="0.0673 0.0711 0.0657" pos="0.0159 -0.0199 -0.0143" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
-                <geom name="Body_LKP_shin1" size="0.0653 0.07645 0.06" pos="0.0179 -0.01455 -0.14" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
-                <geom name="Body_LKP_shin2" size="0.058 0.07645 0.0629" pos="0.0085 -0.01455 -0.2629" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
+                <geom name="Body_LKP_shin0" size="0.05535 0.05755 0.0257" pos="0.00395 -0.02535 0.0257" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
+                <geom name="Body_LKP_shin1" size="0.06405 0.0708 0.03" pos="0.01265 -0.0201 -0.03" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
+                <geom name="Body_LKP_shin2" size="0.05775 0.0729 0.03" pos="0.02545 -0.0181 -0.09" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
+                <geom name="Body_LKP_shin3" size="0.0641 0.07645 0.04" pos="0.0167 -0.01455 -0.16" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
+                <geom name="Body_LKP_shin4" size="0.058 0.07645 0.03" pos="0.0085 -0.01455 -0.23" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
+                <geom name="Body_LKP_shin5" size="0.04715 0.0744 0.0329" pos="-0.00115 -0.0166 -0.2929" type="box" contype="2" friction="0.4" rgba="0.85 0.85 0.88 1"/>
                 <body name="Body_LAP" pos="0 0.024755 -0.279942">
                   <inertial pos="0.01987 -0.045969 0.011507" quat="0.319241 0.66368 0.546725 0.398379" mass="1.77219" diaginertia="0.00359577 0.00323339 0.00229257"/>
                   <joint name="LAP" range="-1.29154 1.69297" armature="0.3125" damping="0.1" axis="0 1 0"/>
