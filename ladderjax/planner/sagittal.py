@@ -125,13 +125,12 @@ class Search:
             i: model.geom(f"ladder_rung{i}").id for i in range(len(self.points.top_m))
         }
 
-    def ankle_xz(self, limb: Limb, spec: HoldSpec) -> np.ndarray:
+    def ankle_xz(self, spec: HoldSpec) -> np.ndarray:
         """Ankle centre (x, z) with the foot level on its hold."""
         if spec.kind == "ground":
             target, offset = np.array([spec.x_m, 0.0, 0.0]), self.ankle_from_site["sole"]
         else:
             target, offset = self.points.top_m[spec.rung], self.ankle_from_site["ball"]
-        del limb
         p = target + offset
         return np.array([p[0], p[2]])
 
@@ -211,10 +210,7 @@ class Search:
             for limb, spec in stance.items()
             if limb.endswith("hand") and spec.kind == "rung"
         }
-        ankles = {
-            side: self.ankle_xz(("left_foot" if side == "L" else "right_foot"), spec)
-            for side, spec in feet.items()
-        }
+        ankles = {side: self.ankle_xz(spec) for side, spec in feet.items()}
         lo = np.min(list(ankles.values()), axis=0)
         hi = np.max(list(ankles.values()), axis=0)
         span = self.thigh_m + self.shin_m
@@ -285,35 +281,27 @@ class Search:
     def _side_hips(self, hips, pitch, roll, side):
         """The side's hip: the pelvis pitched and rolled about the hip centre (x, z)."""
         a, b = self.roll_from_centre[side], self.pitch_from_roll[side]
-        c, s, cr, sr = np.cos(pitch), np.sin(pitch), np.cos(roll), np.sin(roll)
-        # Ry(pitch) Rx(roll) a + Ry(pitch) b, x and z rows.
-        ay = a[1] * cr - a[2] * sr
-        az = a[1] * sr + a[2] * cr
-        dx = c * (a[0] + b[0]) + s * (az + b[2])
-        dz = -s * (a[0] + b[0]) + c * (az + b[2])
-        del ay
-        return hips + np.stack([dx, dz], axis=1)
+        offset = _rotated(pitch, roll, a) + _rotated(pitch, np.zeros_like(roll), b)
+        return hips + offset[:, [0, 2]]
 
     def _reach_ok(self, hips, pitch, roll, hands):
         """Each hand's push point within [REACH_MIN_M, REACH_MAX_M] of its shoulder."""
         ok = np.ones(len(pitch), dtype=bool)
-        cp, sp, cr, sr = np.cos(pitch), np.sin(pitch), np.cos(roll), np.sin(roll)
+        centre = np.stack([hips[:, 0], np.full(len(hips), self.centre_y), hips[:, 1]], axis=1)
         for limb, spec in hands.items():
-            v = self.shoulder_from_centre[limb_side(limb)]
-            b = v[1] * cr - v[2] * sr
-            c = v[1] * sr + v[2] * cr
-            shoulder = np.stack(
-                [
-                    hips[:, 0] + cp * v[0] + sp * c,
-                    self.centre_y + b,
-                    hips[:, 1] - sp * v[0] + cp * c,
-                ],
-                axis=1,
-            )
+            shoulder = centre + _rotated(pitch, roll, self.shoulder_from_centre[limb_side(limb)])
             target = self.points.top_m[spec.rung] + np.array([0.0, spec.y_m, 0.0])
             dist = np.linalg.norm(shoulder - target[None], axis=1)
             ok &= (dist <= REACH_MAX_M) & (dist >= REACH_MIN_M)
         return ok
+
+
+def _rotated(pitch: np.ndarray, roll: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """``_rot(pitch, roll) @ v`` for arrays of angles (n,): (n, 3)."""
+    cp, sp, cr, sr = np.cos(pitch), np.sin(pitch), np.cos(roll), np.sin(roll)
+    y = v[1] * cr - v[2] * sr
+    z = v[1] * sr + v[2] * cr
+    return np.stack([cp * v[0] + sp * z, np.broadcast_to(y, cp.shape), -sp * v[0] + cp * z], axis=1)
 
 
 def _rot(pitch: float, roll: float) -> np.ndarray:
