@@ -74,6 +74,9 @@ class PlannerSettings:
         max_attempts: Restarts from the top before giving up (besides the cutoff).
         repair_samples: Perturbations tried around an infeasible path midpoint.
         repair_radius_rad: Their radius (body joints) at the last sample.
+        waypoint_posture: Factor on the IK's posture weight at waypoints, whose soft goals lie
+            up to ~10 cm from the prior's limb (at 1 a hand stopped 9 cm short of its
+            approach point above the hold).
     """
 
     n_samples: int = 50
@@ -91,6 +94,7 @@ class PlannerSettings:
     max_attempts: int = 1000
     repair_samples: int = 8
     repair_radius_rad: float = 0.1
+    waypoint_posture: float = 0.1
 
 
 @dataclass(frozen=True, eq=False)
@@ -187,6 +191,7 @@ def request(
     iters: int,
     mode: RequestMode,
     retract: bool = True,
+    posture_scale: float = 1.0,
 ) -> Request:
     """A request of ``len(q_init)`` samples of one problem; a single stance is repeated."""
     k = q_init.shape[0]
@@ -204,6 +209,7 @@ def request(
         iters=iters,
         mode=mode,
         retract=retract,
+        posture_scale=posture_scale,
     )
 
 
@@ -238,13 +244,16 @@ def _sample(
     also: Stance | list[Stance] | None,
     goal: Stance,
     q_ref: np.ndarray,
+    posture_scale: float = 1.0,
 ) -> Generator[Request, Response, tuple[int, Response]]:
     """One inner sampling step: ``n_samples`` IK starts around ``q_ref`` (drawn to it), the
     feasible result closest to it; raises :class:`_Failure` at ``stage`` if none."""
     n = s.n_samples
     q_init = _perturb(problem, rng, q_ref, n, s)
     q_prior = np.repeat(q_ref[None], n, 0)
-    resp = yield request(problem, stance, also, goal, q_init, q_prior, s.dest_iters, "any")
+    resp = yield request(
+        problem, stance, also, goal, q_init, q_prior, s.dest_iters, "any", True, posture_scale
+    )
     j = _pick(resp, q_ref, problem.body_qpos_adr)
     if j is None:
         raise _failure(ctx, problem.model, stage, resp)
@@ -337,7 +346,9 @@ def _primitive(
     goal = stance_of({k: offset(h, prim.approach_m) for k, h in chosen.items()})
     waypoints.append((goal, q_dest))
     for goal, q_ref in waypoints:
-        j, resp = yield from _sample(problem, ctx, rng, s, "waypoint", s_support, None, goal, q_ref)
+        j, resp = yield from _sample(
+            problem, ctx, rng, s, "waypoint", s_support, None, goal, q_ref, s.waypoint_posture
+        )
         knots.append(resp.q[j])
         knot_f.append(resp.forces_n[j])
         knot_t.append(resp.torques_nm[j])

@@ -35,9 +35,9 @@ from ladderjax.variants.stack import StackedModel
 
 RequestMode = Literal["any", "all"]
 NOT_EVALUATED = -1
-DEFAULT_WEIGHTS = IKWeights()
+DEFAULT_WEIGHTS = IKWeights(polish_iters=4)
 # Retraction: full Gauss-Newton steps on the penetration of environment and self pairs.
-RETRACT_WEIGHTS = IKWeights(collision=1.0, collision_self=True)
+RETRACT_WEIGHTS = IKWeights(collision=1.0, collision_self=True, polish_iters=4)
 
 
 class Request(NamedTuple):
@@ -54,6 +54,7 @@ class Request(NamedTuple):
         iters: IK iterations (0: check ``q_init`` as it is).
         mode: ``"any"``: the caller needs one feasible sample; ``"all"``: every one.
         retract: Retract samples that fail only by collision.
+        posture_scale: Factor on the IK's posture and root weights (waypoints: below 1).
     """
 
     lane: np.ndarray
@@ -65,6 +66,7 @@ class Request(NamedTuple):
     iters: int
     mode: RequestMode
     retract: bool = True
+    posture_scale: float = 1.0
 
 
 class Response(NamedTuple):
@@ -146,11 +148,11 @@ class Engine:
         axes = stacked.in_axes
         w, wr = self.weights, self.retract_weights
 
-        def ik_one(m, st, goal, q0, qp, iters):
-            return solve_ik(ictx, m, st, goal, q0, qp, w, iters)
+        def ik_one(m, st, goal, q0, qp, iters, scale):
+            return solve_ik(ictx, m, st, goal, q0, qp, w, iters, scale)
 
-        def retract_one(m, st, goal, q0, qp):
-            return solve_ik(ictx, m, st, goal, q0, qp, wr, self.retract_iters)
+        def retract_one(m, st, goal, q0, qp, scale):
+            return solve_ik(ictx, m, st, goal, q0, qp, wr, self.retract_iters, scale)
 
         def check_one(m, st, q):
             f = check(ctx, m, st, q)
@@ -175,8 +177,8 @@ class Engine:
             jitted = jax.jit(run)
             return lambda *args: jitted(stacked.model, *args)
 
-        self._ik = batched(ik_one, n_static=1)
-        self._retract = batched(retract_one)
+        self._ik = batched(ik_one, n_static=2)
+        self._retract = batched(retract_one, n_static=1)
         self._check = batched(check_one)
         self.calls = 0
         self.samples = 0
@@ -226,9 +228,10 @@ class Engine:
         t0 = time.perf_counter()
         k = req.lane.shape[0]
         args = (req.lane, req.stance, req.goal, req.q_init, req.q_prior)
+        scale = float(req.posture_scale)
         if req.iters > 0:
-            self._chunks(self._ik, k, *args, static=(req.iters,))
-        self._chunks(self._retract, k, *args)
+            self._chunks(self._ik, k, *args, static=(req.iters, scale))
+        self._chunks(self._retract, k, *args, static=(scale,))
         self._chunks(self._check, k, req.lane, req.stance, req.q_init)
         return time.perf_counter() - t0
 
@@ -245,7 +248,7 @@ class Engine:
                 req.goal,
                 req.q_init,
                 req.q_prior,
-                static=(req.iters,),
+                static=(req.iters, float(req.posture_scale)),
             )
         else:
             q = np.asarray(req.q_init)
@@ -255,7 +258,14 @@ class Engine:
             idx = np.flatnonzero(collided)
             sub = _take(req, idx)
             (q_r,) = self._chunks(
-                self._retract, idx.size, sub.lane, sub.stance, sub.goal, q[idx], sub.q_prior
+                self._retract,
+                idx.size,
+                sub.lane,
+                sub.stance,
+                sub.goal,
+                q[idx],
+                sub.q_prior,
+                static=(float(req.posture_scale),),
             )
             res_r = self._check_both(sub.lane, sub.stance, sub.also, q_r)
             q = np.array(q)
@@ -318,10 +328,10 @@ def run_batched(engine: Engine, planners: Sequence[Planner]) -> list[object]:
     while pending:
         ids = list(pending)
         reqs = [pending[i] for i in ids]
-        # Requests of different iteration counts or flags are evaluated apart.
+        # Requests of different iteration counts, flags or posture scales are evaluated apart.
         groups: dict[tuple, list[int]] = {}
         for j, r in enumerate(reqs):
-            groups.setdefault((r.iters, r.retract, r.also is None), []).append(j)
+            groups.setdefault((r.iters, r.retract, r.also is None, r.posture_scale), []).append(j)
         responses: list[Response | None] = [None] * len(reqs)
         for members in groups.values():
             merged = _concat([reqs[j] for j in members])

@@ -93,6 +93,9 @@ class IKWeights(NamedTuple):
         clearance_m: Distance the collision residual pushes pairs apart to.
         damping: LM damping added to the normal equations' diagonal.
         max_step: Largest step (2-norm over the IK's unknowns) per iteration.
+        polish_iters: Last iterations (of ``n_iters``) with the soft terms off (goal and
+            CoM weights 0): the soft goal of an unreachable waypoint pulls the hard contacts
+            off by a few mm in the weighted least squares; these steps put them back.
     """
 
     contact: float = 10.0
@@ -105,6 +108,7 @@ class IKWeights(NamedTuple):
     clearance_m: float = 0.004
     damping: float = 1e-3
     max_step: float = 0.25
+    polish_iters: int = 0
 
 
 def _quat_mul(a: jax.Array, b: jax.Array) -> jax.Array:
@@ -336,6 +340,7 @@ def solve_ik(
     q_prior: jax.Array,
     weights: IKWeights,
     n_iters: int,
+    posture_scale: jax.Array | float = 1.0,
 ) -> jax.Array:
     """``n_iters`` projected LM steps from ``q_init`` (see the module docstring).
 
@@ -347,17 +352,30 @@ def solve_ik(
         q_init: (nq,) start.
         q_prior: (nq,) posture the body joints and root are drawn to.
         weights: Residual weights (static).
-        n_iters: Iterations (static).
+        n_iters: Iterations (at least ``weights.polish_iters``; may be traced).
+        posture_scale: Factor on the posture and root weights (may be traced): below 1 for a
+            waypoint, whose soft goal may lie a long way from the prior (a hand raised 10 cm
+            above its hold from a stretched pose).
 
     Returns:
         (nq,) the configuration, within the variant's joint ranges.
     """
+    weights = weights._replace(
+        posture=weights.posture * posture_scale, root=weights.root * posture_scale
+    )
     q0 = clamp_to_limits(ictx, m, q_init)
     d = mjx.com_pos(m, mjx.kinematics(m, mjx.make_data(m).replace(qpos=q_prior)))
     com_prior = robot_com(m, d)
-    return jax.lax.fori_loop(
+    n_polish = weights.polish_iters
+    q = jax.lax.fori_loop(
         0,
-        n_iters,
+        jnp.maximum(n_iters - n_polish, 0),
         lambda _, q: ik_step(ictx, m, stance, goal, q, q_prior, com_prior, weights),
         q0,
+    )
+    if n_polish == 0:
+        return q
+    hard = weights._replace(goal=0.0, com=0.0)
+    return jax.lax.fori_loop(
+        0, n_polish, lambda _, q: ik_step(ictx, m, stance, goal, q, q_prior, com_prior, hard), q
     )

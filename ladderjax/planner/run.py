@@ -52,11 +52,19 @@ Mode = Literal["batched", "sequential"]
 HAND_REACH_M = 0.42
 START_GAP_MIN_M = 0.12
 START_GAP_MAX_M = 0.25
+# It comes with its hands ready: upper arms down, elbows flexed 80 deg, forearms turned in by
+# the shoulder yaw, so the hands are in front of the chest at the hold's lateral position, about
+# 0.19 m behind and 0.05 m below a hold at 0.85 m, inside the stringers (from arms hanging at its
+# sides, the hands would swing through the stringers on the way up).
+READY_ARMS_RAD = {"LSY": -0.3, "RSY": 0.3, "LEP": -1.4, "REP": -1.4}
 
 
 def start_qpos(model: mujoco.MjModel, ladder: LadderSpec) -> np.ndarray:
-    """The standing keyframe moved along x to the start (see ``HAND_REACH_M``)."""
+    """The standing keyframe with the hands ready, moved along x to the start (see
+    ``HAND_REACH_M`` and ``READY_ARMS_RAD``)."""
     q = standing_qpos(model)
+    for name, value in READY_ARMS_RAD.items():
+        q[model.joint(name).qposadr[0]] = value
     sole_x = np.mean([x for x, _, _ in sole_poses(model, q).values()])
     points = rung_points(ladder)
     front_x = points.front_m[0, 0]

@@ -2,7 +2,6 @@
 
 from ladderjax.planner.holdspec import HoldSpec
 from ladderjax.planner.primitives.base import (
-    HAND_APPROACH_M,
     Layout,
     Primitive,
     lateral,
@@ -10,7 +9,8 @@ from ladderjax.planner.primitives.base import (
 
 # From the sides, the hands come up in front of the chest well behind the ladder (the fingers
 # clear the stringers' back faces by ~10 cm), then cross over the rung.
-PLACE_HANDS_VIA_M = (-0.25, 0.0, 0.0)
+PLACE_HANDS_VIA_M = (-0.15, 0.0, 0.10)
+PLACE_HANDS_APPROACH_M = (-0.02, 0.0, 0.10)
 
 
 def _target(lay: Layout, cycle: int) -> dict:
@@ -27,6 +27,6 @@ PLACE_HANDS = Primitive(
     target=_target,
     nominal_rad={"RHP": -0.5, "LHP": -0.5, "RKP": 0.5, "LKP": 0.5, "RSP": -1.3, "LSP": -1.3},
     lift_m=None,
-    approach_m=HAND_APPROACH_M,
+    approach_m=PLACE_HANDS_APPROACH_M,
     via_m=PLACE_HANDS_VIA_M,
 )
