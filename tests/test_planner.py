@@ -23,7 +23,7 @@ from mujoco import mjx
 
 from ladderjax.feasibility.check import make_context
 from ladderjax.feasibility.contact import check_contacts
-from ladderjax.feasibility.holds import foot_on_rung, hand_on_rung, make_stance
+from ladderjax.feasibility.holds import Limb, foot_on_rung, hand_on_rung, make_stance
 from ladderjax.feasibility.kinematics import kinematics
 from ladderjax.ladder.spec import LadderSpec
 from ladderjax.planner.descent import PlannerSettings
@@ -139,3 +139,93 @@ def test_plan_command_rejects_an_unknown_variant(capsys) -> None:
     assert main(["plan", "--variant", "nope", "--out", "unused"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "--variant" in err[0] and "'nope'" in err[0] and "stock" in err[0]
+
+
+def test_ik_polish_keeps_the_contacts_under_an_unreachable_goal(ik: IKSetup) -> None:
+    """A soft goal the arms cannot reach (hands on rung 5, ~1.4 m up) pulls the feet off
+    their rung in the weighted least squares; the polish iterations (goal and CoM off) put
+    them back (oracle: the contact check), as a waypoint's IK does from a prior on the feet."""
+    m = ik.model
+    feet = make_stance(
+        None, None, foot_on_rung(m, LADDER, "L", 0, 0.1), foot_on_rung(m, LADDER, "R", 0, -0.1)
+    )
+    far = make_stance(
+        hand_on_rung(m, LADDER, "L", 5, 0.15), hand_on_rung(m, LADDER, "R", 5, -0.15), None, None
+    )
+
+    @jax.jit
+    def solve(stance, goal, q0, polish):  # one compile for every call (traced count)
+        w = IKWeights(polish_iters=polish)
+        return solve_ik(ik.ictx, ik.mj, stance, goal, q0, q0, w, 40)
+
+    def errors(q: jax.Array) -> tuple[float, float]:
+        kin = kinematics(ik.mj, q)
+        c_feet = check_contacts(kin, feet, 0.005, 0.05)
+        c_far = check_contacts(kin, far, 0.005, 0.05)
+        return float(np.max(c_feet.position_error_m)), float(np.max(c_far.position_error_m))
+
+    q_feet = jnp.asarray(ik.q_nominal)
+    for _ in range(2):
+        q_feet = solve(feet, free_stance(), q_feet, jnp.asarray(0))
+    assert errors(q_feet)[0] < 1e-6
+    loose, loose_goal = errors(solve(feet, far, q_feet, jnp.asarray(0)))
+    tight, tight_goal = errors(solve(feet, far, q_feet, jnp.asarray(4)))
+    assert loose > 0.005  # the premise: the goal drags the feet beyond the tolerance
+    assert tight < 1e-4
+    assert tight_goal > 0.05 and abs(tight_goal - loose_goal) < 0.03  # still reaching for it
+
+
+def test_engine_checks_every_also_stance(unmountable) -> None:
+    """A request is feasible only at its stance and every ``also`` stance; the reason is the
+    first failing one's (here: feet 0.3 m off their ground holds, a contact failure)."""
+    from ladderjax.feasibility.check import Reason
+    from ladderjax.planner.descent import request, start_stance
+    from ladderjax.planner.holdspec import offset, stance_of
+
+    setup, _ = unmountable
+    p = setup.problems[0]
+    start = start_stance(p)
+    holds = {
+        "left_foot": offset(start_holds_of(p, "left_foot"), (0.3, 0.0, 0.0)),
+        "right_foot": start_holds_of(p, "right_foot"),
+    }
+    away = stance_of(holds)
+    q = p.q_start[None]
+    ok = setup.engine.evaluate(request(p, start, (start,), free_stance(), q, q, 0, "all"))
+    bad = setup.engine.evaluate(request(p, start, (start, away), free_stance(), q, q, 0, "all"))
+    alone = setup.engine.evaluate(request(p, away, (), free_stance(), q, q, 0, "all"))
+    assert ok.feasible[0] and not bad.feasible[0] and not alone.feasible[0]
+    assert bad.reason[0] == alone.reason[0] == Reason.CONTACT
+
+
+def start_holds_of(problem, limb: Limb):
+    from ladderjax.planner.descent import _holds
+
+    return _holds(problem, {limb: problem.start_holds[limb]}, problem.ladder.friction)[limb]
+
+
+@pytest.mark.parametrize(
+    ("incline_deg", "spacing_m", "ready"), [(71.0, 0.22, True), (90.0, 0.30, False)]
+)
+def test_start_pose_has_ready_hands_clear_of_the_ladder(incline_deg, spacing_m, ready) -> None:
+    """The start pose raises the hands in front of the chest where that keeps them clear of
+    the ladder, and lowers them toward hanging where not (a vertical ladder's rungs stand
+    close ahead); oracle: MuJoCo's geom distances."""
+    import mujoco
+
+    from ladderjax.planner import run
+
+    ladder = LadderSpec(incline_deg=incline_deg, rung_spacing_m=spacing_m)
+    m = scene_spec(ladder).spec.compile()
+    q = run.start_qpos(m, ladder)
+    d = mujoco.MjData(m)
+    d.qpos[:] = q
+    mujoco.mj_kinematics(m, d)
+    rungs = [g for g in range(m.ngeom) if (m.geom(g).name or "").startswith("ladder_")]
+    names = [m.geom(g).name or "" for g in range(m.ngeom)]
+    hands = [g for g, n in enumerate(names) if n.startswith(("LF", "RF")) or "Palm" in n]
+    assert hands
+    gap = min(mujoco.mj_geomDistance(m, d, a, b, 0.2, None) for a in hands for b in rungs)
+    assert gap >= run.READY_CLEARANCE_M - 1e-9
+    elbow = q[m.joint("LEP").qposadr[0]]
+    assert (elbow == run.READY_ARMS_RAD["LEP"]) == ready

@@ -9,8 +9,9 @@ instance, in order:
    (the robot balances on the other holds);
 2. *destination*: n samples (hold moved along its rung, configuration perturbed around the mink
    seed; both radii grow with the sample index, so sample 0 is the seed itself) go through IK
-   onto the new stance, retraction and the check at the new stance and at the landing stance
-   (moving limbs touching, unloaded); the feasible one closest to the seed wins;
+   onto the new stance, retraction and the check at the new stance, at the landing stance
+   (moving limbs touching, unloaded) and at the next primitive's lift stance (its limbs
+   touching, unloaded: it starts from here); the feasible one closest to the seed wins;
 3. *waypoints*: the moving limbs' lift-off and approach points (offsets of the old and new holds
    that clear the rungs), n samples each by IK at the support stance with the limb drawn to the
    waypoint; the feasible one closest to its prior wins;
@@ -47,7 +48,7 @@ from ladderjax.planner.engine import (
     Response,
 )
 from ladderjax.planner.holdspec import HoldSpec, free_stance, offset, stance_of, to_hold, touching
-from ladderjax.planner.interp import interpolate
+from ladderjax.planner.interp import Guide, interpolate
 from ladderjax.planner.plan import Plan, PrimitiveStatus
 from ladderjax.planner.primitives import Step
 from ladderjax.robot.names import BODY_JOINTS
@@ -74,6 +75,12 @@ class PlannerSettings:
         max_attempts: Restarts from the top before giving up (besides the cutoff).
         repair_samples: Perturbations tried around an infeasible path midpoint.
         repair_radius_rad: Their radius (body joints) at the last sample.
+        com_shift_frac: Largest fraction of the way from the seed's CoM to the centroid of the
+            holds that the destination samples' CoM targets move (growing with the sample).
+        com_shift_weight: Factor on the IK's CoM weight for those samples (at 1 the CoM of a
+            stance with three or four holds barely moves).
+        guide_paths: Draw the moving limbs' end points along straight world-space lines
+            between the knots (``interp.Guide``).
         waypoint_posture: Factor on the IK's posture weight at waypoints, whose soft goals lie
             up to ~10 cm from the prior's limb (at 1 a hand stopped 9 cm short of its
             approach point above the hold).
@@ -94,6 +101,9 @@ class PlannerSettings:
     max_attempts: int = 1000
     repair_samples: int = 8
     repair_radius_rad: float = 0.1
+    com_shift_frac: float = 0.8
+    com_shift_weight: float = 10.0
+    guide_paths: bool = True
     waypoint_posture: float = 0.1
 
 
@@ -184,7 +194,7 @@ def _batch(stance: Stance, k: int) -> Stance:
 def request(
     problem: Problem,
     stance: Stance | list[Stance],
-    also: Stance | list[Stance] | None,
+    also: Sequence[Stance | list[Stance]],
     goal: Stance | list[Stance],
     q_init: np.ndarray,
     q_prior: np.ndarray,
@@ -193,7 +203,8 @@ def request(
     retract: bool = True,
     posture_scale: float = 1.0,
 ) -> Request:
-    """A request of ``len(q_init)`` samples of one problem; a single stance is repeated."""
+    """A request of ``len(q_init)`` samples of one problem; a single stance is repeated;
+    ``also``: further stances the samples must be feasible at."""
     k = q_init.shape[0]
 
     def b(s: Stance | list[Stance]) -> Stance:
@@ -202,7 +213,7 @@ def request(
     return Request(
         lane=np.full(k, problem.lane, dtype=np.int32),
         stance=b(stance),
-        also=None if also is None else b(also),
+        also=tuple(b(a) for a in also) or None,
         goal=b(goal),
         q_init=q_init,
         q_prior=q_prior,
@@ -241,23 +252,54 @@ def _sample(
     s: PlannerSettings,
     stage: str,
     stance: Stance | list[Stance],
-    also: Stance | list[Stance] | None,
+    also: Sequence[Stance | list[Stance]],
     goal: Stance,
     q_ref: np.ndarray,
     posture_scale: float = 1.0,
+    com_shift_m: np.ndarray | None = None,
 ) -> Generator[Request, Response, tuple[int, Response]]:
     """One inner sampling step: ``n_samples`` IK starts around ``q_ref`` (drawn to it), the
     feasible result closest to it; raises :class:`_Failure` at ``stage`` if none."""
     n = s.n_samples
     q_init = _perturb(problem, rng, q_ref, n, s)
     q_prior = np.repeat(q_ref[None], n, 0)
-    resp = yield request(
+    req = request(
         problem, stance, also, goal, q_init, q_prior, s.dest_iters, "any", True, posture_scale
     )
+    if com_shift_m is not None:
+        req = req._replace(com_shift_m=com_shift_m, com_scale=s.com_shift_weight)
+    resp = yield req
     j = _pick(resp, q_ref, problem.body_qpos_adr)
     if j is None:
         raise _failure(ctx, problem.model, stage, resp)
     return j, resp
+
+
+def _com_shifts(
+    problem: Problem,
+    q_seed: np.ndarray,
+    new_holds: Sequence[Mapping[Limb, Hold]],
+    support: Mapping[Limb, Hold],
+    frac: np.ndarray,
+) -> np.ndarray:
+    """(n, 2) CoM target shifts of the destination samples: sample j moves the IK's CoM
+    target ``frac[j]`` of the way from the seed's CoM to the centroid of the new stance's holds
+    (one point per limb), so that later samples lean toward the middle of the support: the
+    seed may balance on all four holds but not on the three the next primitive keeps."""
+    d = mujoco.MjData(problem.model)
+    d.qpos[:] = q_seed
+    mujoco.mj_kinematics(problem.model, d)
+    mujoco.mj_comPos(problem.model, d)
+    com = d.subtree_com[1, :2]
+    out = np.zeros((len(new_holds), 2))
+    for j, h in enumerate(new_holds):
+        pts = [
+            hold.point_world_m[hold.contact_mask].mean(axis=0)
+            for hold in (dict(support) | dict(h)).values()
+            if hold.active and hold.contact_mask.any()
+        ]
+        out[j] = frac[j] * (np.mean(pts, axis=0)[:2] - com)
+    return out
 
 
 def _holds(problem: Problem, specs: Mapping[Limb, HoldSpec], mu: float) -> dict[Limb, Hold]:
@@ -303,9 +345,7 @@ def _primitive(
 
     # 1. Lift: balance on the other holds with the moving limbs touching, unloaded.
     if old:
-        resp = yield request(
-            problem, s_lift, None, free_stance(), q_cur[None], q_cur[None], 0, "all"
-        )
+        resp = yield request(problem, s_lift, (), free_stance(), q_cur[None], q_cur[None], 0, "all")
         if not resp.feasible[0]:
             raise _failure(ctx, model, "lift", resp)
 
@@ -324,8 +364,19 @@ def _primitive(
     new_holds = [_holds(problem, spec, mu) for spec in new_specs]
     s_new = [stance_of(support | h) for h in new_holds]
     s_land = [stance_of(support | {k: touching(v) for k, v in h.items()}) for h in new_holds]
+    also: list[list[Stance]] = [s_land]
+    if i_step + 1 < len(problem.steps):
+        # The next primitive lifts its limbs from here: balance without them too.
+        nxt = problem.steps[i_step + 1].primitive.limbs
+        also.append(
+            [
+                stance_of({k: touching(v) if k in nxt else v for k, v in (support | h).items()})
+                for h in new_holds
+            ]
+        )
+    shift = _com_shifts(problem, seed_q, new_holds, support, s.com_shift_frac * scale)
     j_dest, resp = yield from _sample(
-        problem, ctx, rng, s, "destination", s_new, s_land, free_stance(), seed_q
+        problem, ctx, rng, s, "destination", s_new, also, free_stance(), seed_q, 1.0, shift
     )
     q_dest = resp.q[j_dest]
     dest_forces, dest_torques = resp.forces_n[j_dest], resp.torques_nm[j_dest]
@@ -347,7 +398,7 @@ def _primitive(
     waypoints.append((goal, q_dest))
     for goal, q_ref in waypoints:
         j, resp = yield from _sample(
-            problem, ctx, rng, s, "waypoint", s_support, None, goal, q_ref, s.waypoint_posture
+            problem, ctx, rng, s, "waypoint", s_support, (), goal, q_ref, s.waypoint_posture
         )
         knots.append(resp.q[j])
         knot_f.append(resp.forces_n[j])
@@ -364,8 +415,9 @@ def _primitive(
     ]
 
     # 4. Paths between the knots.
+    guide = Guide(model, chosen) if s.guide_paths else None
     path = yield from interpolate(
-        problem.lane, knots, seg_stances, problem.body_qpos_adr, s, knot_f, knot_t, rng
+        problem.lane, knots, seg_stances, problem.body_qpos_adr, s, knot_f, knot_t, rng, guide
     )
     if path.failed is not None:
         seg_name = ["lift"] + ["swing"] * (len(knots) - 3) + ["land"]

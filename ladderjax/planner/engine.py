@@ -46,8 +46,8 @@ class Request(NamedTuple):
     Attributes:
         lane: (k,) lane of the stacked model (the problem's ladder and variant).
         stance: Stance (k, ...) the IK meets; the result must be feasible at it.
-        also: Stance (k, ...) a second stance the result must be feasible at (None: only
-            ``stance``; checked once, not twice).
+        also: Stance (k, ...), or a tuple of them: further stances the result must be
+            feasible at (None: only ``stance``; checked once, not twice).
         goal: Stance (k, ...) soft goal of the moving limbs (inactive: none).
         q_init: (k, nq) IK start.
         q_prior: (k, nq) posture prior.
@@ -55,11 +55,14 @@ class Request(NamedTuple):
         mode: ``"any"``: the caller needs one feasible sample; ``"all"``: every one.
         retract: Retract samples that fail only by collision.
         posture_scale: Factor on the IK's posture and root weights (waypoints: below 1).
+        com_shift_m: (k, 2) horizontal shift of the IK's CoM target from the prior's CoM
+            (None: 0).
+        com_scale: Factor on the IK's CoM weight.
     """
 
     lane: np.ndarray
     stance: Stance
-    also: Stance | None
+    also: Stance | tuple[Stance, ...] | None
     goal: Stance
     q_init: np.ndarray
     q_prior: np.ndarray
@@ -67,6 +70,8 @@ class Request(NamedTuple):
     mode: RequestMode
     retract: bool = True
     posture_scale: float = 1.0
+    com_shift_m: np.ndarray | None = None
+    com_scale: float = 1.0
 
 
 class Response(NamedTuple):
@@ -95,7 +100,7 @@ class Response(NamedTuple):
 
 
 # Request fields with a leading sample axis.
-_SAMPLE_FIELDS = ("lane", "stance", "also", "goal", "q_init", "q_prior")
+_SAMPLE_FIELDS = ("lane", "stance", "also", "goal", "q_init", "q_prior", "com_shift_m")
 N_CONTACT_SLOTS = len(LIMBS) * MAX_CONTACTS
 
 
@@ -148,11 +153,12 @@ class Engine:
         axes = stacked.in_axes
         w, wr = self.weights, self.retract_weights
 
-        def ik_one(m, st, goal, q0, qp, iters, scale):
-            return solve_ik(ictx, m, st, goal, q0, qp, w, iters, scale)
+        def ik_one(m, st, goal, q0, qp, shift, iters, scale, com_scale):
+            return solve_ik(ictx, m, st, goal, q0, qp, w, iters, scale, shift, com_scale)
 
-        def retract_one(m, st, goal, q0, qp, scale):
-            return solve_ik(ictx, m, st, goal, q0, qp, wr, self.retract_iters, scale)
+        def retract_one(m, st, goal, q0, qp, shift, scale, com_scale):
+            n = self.retract_iters
+            return solve_ik(ictx, m, st, goal, q0, qp, wr, n, scale, shift, com_scale)
 
         def check_one(m, st, q):
             f = check(ctx, m, st, q)
@@ -177,8 +183,8 @@ class Engine:
             jitted = jax.jit(run)
             return lambda *args: jitted(stacked.model, *args)
 
-        self._ik = batched(ik_one, n_static=2)
-        self._retract = batched(retract_one, n_static=1)
+        self._ik = batched(ik_one, n_static=3)
+        self._retract = batched(retract_one, n_static=2)
         self._check = batched(check_one)
         self.calls = 0
         self.samples = 0
@@ -198,20 +204,26 @@ class Engine:
         return [np.concatenate(parts) for parts in zip(*outs, strict=True)]
 
     def _check_both(self, lane, stance, also, q) -> tuple[np.ndarray, ...]:
+        """Check at ``stance`` and every stance of ``also``: feasible at all of them; the
+        reason and worst element of the first that fails; margin, forces and torques at
+        ``stance``."""
         k = lane.shape[0]
-        if also is None:
+        extra = _also_tuple(also)
+        n = 1 + len(extra)
+        if n == 1:
             feas, reason, worst, margin, forces, torques = self._chunks(
                 self._check, k, lane, stance, q
             )
             return feas, reason, worst, margin, forces.reshape(k, -1, 3), torques
-        both_lane = np.concatenate([lane, lane])
-        both = jax.tree_util.tree_map(lambda a, b: np.concatenate([a, b]), stance, also)
+        all_lane = np.concatenate([lane] * n)
+        every = jax.tree_util.tree_map(lambda *a: np.concatenate(a), stance, *extra)
         feas, reason, worst, margin, forces, torques = self._chunks(
-            self._check, 2 * k, both_lane, both, np.concatenate([q, q])
+            self._check, n * k, all_lane, every, np.concatenate([q] * n)
         )
-        first_fails = ~feas[:k]
-        ok = feas[:k] & feas[k:]
-        pick = np.where(first_fails, np.arange(k), np.arange(k) + k)
+        feas_by = feas.reshape(n, k)
+        ok = np.asarray(feas_by.all(axis=0))
+        first = np.argmax(~feas_by, axis=0)  # the first stance that fails (0 if none)
+        pick = first * k + np.arange(k)
         return (
             ok,
             np.where(ok, 0, reason[pick]),
@@ -227,11 +239,11 @@ class Engine:
         returns the seconds spent."""
         t0 = time.perf_counter()
         k = req.lane.shape[0]
-        args = (req.lane, req.stance, req.goal, req.q_init, req.q_prior)
-        scale = float(req.posture_scale)
+        args = (req.lane, req.stance, req.goal, req.q_init, req.q_prior, _com_shift(req))
+        scales = (float(req.posture_scale), float(req.com_scale))
         if req.iters > 0:
-            self._chunks(self._ik, k, *args, static=(req.iters, scale))
-        self._chunks(self._retract, k, *args, static=(scale,))
+            self._chunks(self._ik, k, *args, static=(req.iters, *scales))
+        self._chunks(self._retract, k, *args, static=scales)
         self._chunks(self._check, k, req.lane, req.stance, req.q_init)
         return time.perf_counter() - t0
 
@@ -248,7 +260,8 @@ class Engine:
                 req.goal,
                 req.q_init,
                 req.q_prior,
-                static=(req.iters, float(req.posture_scale)),
+                _com_shift(req),
+                static=(req.iters, float(req.posture_scale), float(req.com_scale)),
             )
         else:
             q = np.asarray(req.q_init)
@@ -265,7 +278,8 @@ class Engine:
                 sub.goal,
                 q[idx],
                 sub.q_prior,
-                static=(float(req.posture_scale),),
+                _com_shift(sub),
+                static=(float(req.posture_scale), float(req.com_scale)),
             )
             res_r = self._check_both(sub.lane, sub.stance, sub.also, q_r)
             q = np.array(q)
@@ -278,6 +292,22 @@ class Engine:
 
 
 Planner = Generator[Request, Response, object]
+
+
+def _com_shift(req: Request) -> np.ndarray:
+    """(k, 2) the request's CoM target shifts (zeros if it has none)."""
+    if req.com_shift_m is None:
+        return np.zeros((req.lane.shape[0], 2))
+    return np.asarray(req.com_shift_m, dtype=float)
+
+
+def _also_tuple(also: Stance | tuple[Stance, ...] | None) -> tuple[Stance, ...]:
+    """``Request.also`` as a tuple of stances."""
+    if also is None:
+        return ()
+    if isinstance(also, Stance):  # a NamedTuple: test it before the tuple of stances
+        return (also,)
+    return tuple(also)
 
 
 def _take(req: Request, idx) -> Request:
@@ -331,7 +361,9 @@ def run_batched(engine: Engine, planners: Sequence[Planner]) -> list[object]:
         # Requests of different iteration counts, flags or posture scales are evaluated apart.
         groups: dict[tuple, list[int]] = {}
         for j, r in enumerate(reqs):
-            groups.setdefault((r.iters, r.retract, r.also is None, r.posture_scale), []).append(j)
+            groups.setdefault(
+                (r.iters, r.retract, len(_also_tuple(r.also)), r.posture_scale, r.com_scale), []
+            ).append(j)
         responses: list[Response | None] = [None] * len(reqs)
         for members in groups.values():
             merged = _concat([reqs[j] for j in members])
@@ -367,6 +399,7 @@ def run_sequential(engine: Engine, planners: Sequence[Planner]) -> list[object]:
 def _concat(reqs: list[Request]) -> Request:
     if len(reqs) == 1:
         return reqs[0]
+    reqs = [r._replace(com_shift_m=_com_shift(r)) for r in reqs]
     return reqs[0]._replace(
         **{
             f: jax.tree_util.tree_map(lambda *a: np.concatenate(a), *(getattr(r, f) for r in reqs))

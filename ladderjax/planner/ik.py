@@ -95,7 +95,8 @@ class IKWeights(NamedTuple):
         max_step: Largest step (2-norm over the IK's unknowns) per iteration.
         polish_iters: Last iterations (of ``n_iters``) with the soft terms off (goal and
             CoM weights 0): the soft goal of an unreachable waypoint pulls the hard contacts
-            off by a few mm in the weighted least squares; these steps put them back.
+            off by a few mm in the weighted least squares; these steps put them back (the
+            posture drawn to where the soft steps ended).
     """
 
     contact: float = 10.0
@@ -341,6 +342,8 @@ def solve_ik(
     weights: IKWeights,
     n_iters: int,
     posture_scale: jax.Array | float = 1.0,
+    com_shift_m: jax.Array | None = None,
+    com_scale: jax.Array | float = 1.0,
 ) -> jax.Array:
     """``n_iters`` projected LM steps from ``q_init`` (see the module docstring).
 
@@ -352,30 +355,40 @@ def solve_ik(
         q_init: (nq,) start.
         q_prior: (nq,) posture the body joints and root are drawn to.
         weights: Residual weights (static).
-        n_iters: Iterations (at least ``weights.polish_iters``; may be traced).
+        n_iters: Iterations, the last ``weights.polish_iters`` of them polish (may be traced).
         posture_scale: Factor on the posture and root weights (may be traced): below 1 for a
             waypoint, whose soft goal may lie a long way from the prior (a hand raised 10 cm
             above its hold from a stretched pose).
+        com_shift_m: (2,) horizontal shift of the CoM target from the prior's CoM (None: 0),
+            e.g. toward the holds that must carry the robot next.
+        com_scale: Factor on the CoM weight (may be traced): above 1 to move the CoM.
 
     Returns:
         (nq,) the configuration, within the variant's joint ranges.
     """
     weights = weights._replace(
-        posture=weights.posture * posture_scale, root=weights.root * posture_scale
+        posture=weights.posture * posture_scale,
+        root=weights.root * posture_scale,
+        com=weights.com * com_scale,
     )
     q0 = clamp_to_limits(ictx, m, q_init)
     d = mjx.com_pos(m, mjx.kinematics(m, mjx.make_data(m).replace(qpos=q_prior)))
     com_prior = robot_com(m, d)
-    n_polish = weights.polish_iters
-    q = jax.lax.fori_loop(
-        0,
-        jnp.maximum(n_iters - n_polish, 0),
-        lambda _, q: ik_step(ictx, m, stance, goal, q, q_prior, com_prior, weights),
-        q0,
-    )
-    if n_polish == 0:
-        return q
-    hard = weights._replace(goal=0.0, com=0.0)
-    return jax.lax.fori_loop(
-        0, n_polish, lambda _, q: ik_step(ictx, m, stance, goal, q, q_prior, com_prior, hard), q
-    )
+    if com_shift_m is not None:
+        com_prior = com_prior.at[:2].add(com_shift_m)
+    first_polish = n_iters - weights.polish_iters
+
+    def body(i, carry):
+        # One loop body for both phases (a second loop would compile the step twice). The
+        # polish draws the posture to where the soft phase ended, not to the prior: it only
+        # restores the contacts.
+        q, anchor = carry
+        anchor = jnp.where(i == first_polish, q, anchor)
+        soft = i < first_polish
+        w = weights._replace(
+            goal=jnp.where(soft, weights.goal, 0.0), com=jnp.where(soft, weights.com, 0.0)
+        )
+        prior = jnp.where(soft, q_prior, anchor)
+        return ik_step(ictx, m, stance, goal, q, prior, com_prior, w), anchor
+
+    return jax.lax.fori_loop(0, n_iters, body, (q0, q0))[0]

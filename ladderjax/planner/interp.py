@@ -8,16 +8,22 @@ infeasible midpoint is repaired as the paper pushes waypoints into the feasible 
 ``repair_samples`` perturbations around it (radius growing to ``repair_radius_rad``) are
 projected and checked, and the feasible one closest to the midpoint takes its place; a midpoint
 that cannot be repaired fails the path.
+
+With a ``guide`` (the moving limbs' holds), each projection also draws the moving limbs to the
+world-space midpoint of their end points (points and pinned axes) at the two neighbours, a soft
+goal: the limb's end point then travels the straight line between waypoints instead of the
+chord of joint space, which swings an arm through a stringer or a rung.
 """
 
 from __future__ import annotations
 
-from collections.abc import Generator, Sequence
+from collections.abc import Generator, Mapping, Sequence
 from typing import TYPE_CHECKING, NamedTuple
 
+import mujoco
 import numpy as np
 
-from ladderjax.feasibility.holds import Stance, stack_stances
+from ladderjax.feasibility.holds import Hold, Limb, Stance, stack_stances
 from ladderjax.planner.engine import (
     N_CONTACT_SLOTS,
     Request,
@@ -25,7 +31,7 @@ from ladderjax.planner.engine import (
     _rows,
     empty_response,
 )
-from ladderjax.planner.holdspec import free_stance
+from ladderjax.planner.holdspec import free_stance, stance_of
 from ladderjax.robot.names import BODY_JOINTS
 
 if TYPE_CHECKING:
@@ -68,6 +74,42 @@ def _gap(a: np.ndarray, b: np.ndarray, adr: np.ndarray) -> float:
     return float(np.abs(a[adr] - b[adr]).max())
 
 
+class Guide(NamedTuple):
+    """The moving limbs of a path (their holds give the bodies, points and axes to follow)."""
+
+    model: mujoco.MjModel
+    holds: Mapping[Limb, Hold]
+
+
+def _limb_frames(guide: Guide, data: mujoco.MjData, q: np.ndarray) -> dict:
+    data.qpos[:] = q
+    mujoco.mj_kinematics(guide.model, data)
+    out = {}
+    for limb, h in guide.holds.items():
+        rot = data.xmat[h.body_id].reshape(3, 3)
+        out[limb] = (data.xpos[h.body_id] + h.point_local_m @ rot.T, h.axis_local @ rot.T)
+    return out
+
+
+def _guide_goals(guide: Guide | None, pairs: Sequence[tuple[np.ndarray, np.ndarray]]) -> Stance:
+    """Goal stances (one per pair of neighbours) at the moving limbs' world midpoints."""
+    if guide is None:
+        return stack_stances([free_stance()] * len(pairs))
+    data = mujoco.MjData(guide.model)
+    goals = []
+    for a, b in pairs:
+        fa, fb = _limb_frames(guide, data, a), _limb_frames(guide, data, b)
+        holds = {}
+        for limb, h in guide.holds.items():
+            axes = fa[limb][1] + fb[limb][1]
+            axes = axes / np.maximum(np.linalg.norm(axes, axis=1, keepdims=True), 1e-9)
+            holds[limb] = h._replace(
+                point_world_m=0.5 * (fa[limb][0] + fb[limb][0]), axis_world=axes
+            )
+        goals.append(stance_of(holds))
+    return stack_stances(goals)
+
+
 def _copy(resp: Response) -> Response:
     return resp._replace(
         q=np.array(resp.q), forces_n=np.array(resp.forces_n), torques_nm=np.array(resp.torques_nm)
@@ -82,6 +124,7 @@ def _repair(
     body_adr: np.ndarray,
     s: PlannerSettings,
     rng: np.random.Generator,
+    goal: Stance,
 ) -> Generator[Request, Response, tuple[np.ndarray, np.ndarray, np.ndarray] | None]:
     """A feasible configuration near an infeasible midpoint (module docstring), or None."""
     n = s.repair_samples
@@ -95,7 +138,7 @@ def _repair(
         lane=np.full(n, lane, dtype=np.int32),
         stance=stance,
         also=None,
-        goal=stack_stances([free_stance()] * n),
+        goal=_rows(goal, np.full(n, j)),
         q_init=q_init,
         q_prior=np.repeat(mid[None], n, axis=0),
         iters=s.dest_iters,
@@ -118,6 +161,7 @@ def interpolate(
     knot_forces: Sequence[np.ndarray] | None = None,
     knot_torques: Sequence[np.ndarray] | None = None,
     rng: np.random.Generator | None = None,
+    guide: Guide | None = None,
 ) -> Generator[Request, Response, Path]:
     """Interpolate through ``knots``; segment i (knots i to i+1) is checked at ``stances[i]``.
 
@@ -130,6 +174,7 @@ def interpolate(
         knot_forces: Contact forces of each knot (from its own check); zeros if None.
         knot_torques: Joint torques of each knot.
         rng: Draws of the midpoint repairs (None: no repair; one infeasible midpoint fails).
+        guide: The moving limbs, drawn to their world-space midpoints (None: none).
 
     Returns:
         The path (``failed`` set if a midpoint was infeasible or a segment too long).
@@ -140,7 +185,6 @@ def interpolate(
     seg = [*range(len(knots) - 1), len(knots) - 2]  # segment of each config (a knot: its left)
     forces = list(knot_forces) if knot_forces is not None else [nothing] * len(q)
     torques = list(knot_torques) if knot_torques is not None else [zero_t] * len(q)
-    goal = free_stance()
     for depth in range(s.max_depth + 1):
         gaps = [i for i in range(len(q) - 1) if _gap(q[i], q[i + 1], body_adr) > s.eps_rad]
         if not gaps:
@@ -151,11 +195,12 @@ def interpolate(
         mid_seg = [seg[i] for i in gaps]  # a midpoint lies in its left neighbour's segment
         st = stack_stances([stances[k] for k in mid_seg])
         k = len(gaps)
+        goals = _guide_goals(guide, [(q[i], q[i + 1]) for i in gaps])
         resp = yield Request(
             lane=np.full(k, lane, dtype=np.int32),
             stance=st,
             also=None,
-            goal=stack_stances([goal] * k),
+            goal=goals,
             q_init=mids,
             q_prior=mids,
             iters=s.project_iters,
@@ -167,7 +212,7 @@ def interpolate(
             for bad in np.flatnonzero(~resp.feasible).tolist():
                 fixed = None
                 if rng is not None and s.repair_samples > 0:
-                    fixed = yield from _repair(lane, mids[bad], st, bad, body_adr, s, rng)
+                    fixed = yield from _repair(lane, mids[bad], st, bad, body_adr, s, rng, goals)
                 if fixed is None:
                     return Path(q, seg, forces, torques, resp, mid_seg[bad])
                 q_fix, f_fix, t_fix = fixed

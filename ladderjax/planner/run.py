@@ -20,6 +20,7 @@ import numpy as np
 from ladderjax.batch_models import compile_grid
 from ladderjax.feasibility.check import CheckSettings, make_context
 from ladderjax.feasibility.holds import Limb, sole_poses
+from ladderjax.feasibility.pairs import subtree_bodies
 from ladderjax.ladder.geometry import rung_points
 from ladderjax.ladder.spec import LadderSpec
 from ladderjax.planner.descent import (
@@ -57,20 +58,45 @@ START_GAP_MAX_M = 0.25
 # 0.19 m behind and 0.05 m below a hold at 0.85 m, inside the stringers (from arms hanging at its
 # sides, the hands would swing through the stringers on the way up).
 READY_ARMS_RAD = {"LSY": -0.3, "RSY": 0.3, "LEP": -1.4, "REP": -1.4}
+# Where the ready hands would come within this of the ladder (a vertical ladder's rung plane
+# lies only ~0.23 m ahead of the soles), the arms are lowered toward hanging in steps.
+READY_CLEARANCE_M = 0.03
+READY_BLEND_STEPS = (1.0, 0.75, 0.5, 0.25, 0.0)
+
+
+def _ladder_clearance_m(model: mujoco.MjModel, q: np.ndarray) -> float:
+    """Smallest distance of the robot's arm and hand geoms to the ladder (capped at 0.1 m)."""
+    data = mujoco.MjData(model)
+    data.qpos[:] = q
+    mujoco.mj_kinematics(model, data)
+    ladder = [g for g in range(model.ngeom) if (model.geom(g).name or "").startswith("ladder_")]
+    arm_bodies: set[int] = set()
+    for side in "LR":
+        arm_bodies |= subtree_bodies(model, model.joint(f"{side}SP").bodyid[0])
+    arms = [g for g in range(model.ngeom) if model.geom_bodyid[g] in arm_bodies]
+    best = 0.1
+    for a in arms:
+        for g in ladder:
+            best = min(best, mujoco.mj_geomDistance(model, data, a, g, 0.1, None))
+    return best
 
 
 def start_qpos(model: mujoco.MjModel, ladder: LadderSpec) -> np.ndarray:
     """The standing keyframe with the hands ready, moved along x to the start (see
     ``HAND_REACH_M`` and ``READY_ARMS_RAD``)."""
     q = standing_qpos(model)
-    for name, value in READY_ARMS_RAD.items():
-        q[model.joint(name).qposadr[0]] = value
     sole_x = np.mean([x for x, _, _ in sole_poses(model, q).values()])
     points = rung_points(ladder)
     front_x = points.front_m[0, 0]
     hand_x = points.top_m[layout(ladder).hand_rung, 0]
     target_x = np.clip(hand_x - HAND_REACH_M, front_x - START_GAP_MAX_M, front_x - START_GAP_MIN_M)
     q[0] += target_x - sole_x
+    for blend in READY_BLEND_STEPS:
+        ready = q.copy()
+        for name, value in READY_ARMS_RAD.items():
+            ready[model.joint(name).qposadr[0]] = blend * value
+        if blend == 0.0 or _ladder_clearance_m(model, ready) >= READY_CLEARANCE_M:
+            return ready
     return q
 
 
@@ -209,7 +235,7 @@ def warm_up(setup: Setup, settings: PlannerSettings) -> float:
     q = p.q_start[None]
     seconds = 0.0
     for iters in sorted({settings.dest_iters, settings.project_iters}):
-        req = request(p, start, None, free_stance(), q, q, iters, "all")
+        req = request(p, start, (), free_stance(), q, q, iters, "all")
         seconds += setup.engine.warm_up(req)
     return seconds
 
