@@ -2,12 +2,14 @@
 
 What is tested here: the JAX IK meets a four-limb ladder stance from the expert nominal posture
 (oracle: the contact check) within the variant's joint limits; its contact Jacobians equal
-finite differences; the planner on a ladder the stock robot cannot mount within the cutoff ends
-with an honest partial count and the constraint that blocked it, within the cutoff, and the same
-seed gives the same outcome; plans round-trip through .npz + .json.
+finite differences; the polish iterations restore the contacts under an unreachable soft goal;
+the engine requires feasibility at every ``also`` stance; the start pose's hands are clear of
+the ladder; the planner on a ladder the stock robot cannot mount within the cutoff ends with an
+honest partial count and the constraint that blocked it, within the cutoff, and the same seed
+gives the same outcome; plans round-trip through .npz + .json.
 
-Not yet shown (issue 4 stays open): full plans of all 7 primitives; the seeds and waypoints
-still fail on the stock robot (see the issue note). Output plans are re-checked in
+Not yet shown (issue 4 stays open): full plans of all 7 primitives; the stock robot plans
+placeHands and at best placeLFoot (see the issue note). Output plans are re-checked in
 tests/test_plan_checks.py.
 """
 

@@ -213,7 +213,7 @@ def request(
     return Request(
         lane=np.full(k, problem.lane, dtype=np.int32),
         stance=b(stance),
-        also=tuple(b(a) for a in also) or None,
+        also=tuple(b(a) for a in ([also] if isinstance(also, Stance) else also)) or None,
         goal=b(goal),
         q_init=q_init,
         q_prior=q_prior,
