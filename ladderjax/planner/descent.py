@@ -75,8 +75,9 @@ class PlannerSettings:
         max_attempts: Restarts from the top before giving up (besides the cutoff).
         repair_samples: Perturbations tried around an infeasible path midpoint.
         repair_radius_rad: Their radius (body joints) at the last sample.
-        com_shift_frac: Largest fraction of the way from the seed's CoM to the centroid of the
-            holds that the destination samples' CoM targets move (growing with the sample).
+        com_shift_frac: Largest fraction of the way from the seed's CoM toward the feet that
+            carry the robot next that the destination samples' CoM targets move (growing
+            with the sample; see ``_com_shifts``).
         com_shift_weight: Factor on the IK's CoM weight for those samples (at 1 the CoM of a
             stance with three or four holds barely moves).
         guide_paths: Draw the moving limbs' end points along straight world-space lines
@@ -278,27 +279,31 @@ def _sample(
 def _com_shifts(
     problem: Problem,
     q_seed: np.ndarray,
-    new_holds: Sequence[Mapping[Limb, Hold]],
-    support: Mapping[Limb, Hold],
+    loaded: Sequence[Mapping[Limb, Hold]],
     frac: np.ndarray,
+    rng: np.random.Generator,
 ) -> np.ndarray:
-    """(n, 2) CoM target shifts of the destination samples: sample j moves the IK's CoM
-    target ``frac[j]`` of the way from the seed's CoM to the centroid of the new stance's holds
-    (one point per limb), so that later samples lean toward the middle of the support: the
-    seed may balance on all four holds but not on the three the next primitive keeps."""
+    """(n, 2) CoM target shifts of the destination samples, toward the feet that must carry
+    the robot next (``loaded[j]``: sample j's holds that stay loaded when the next primitive
+    lifts its limbs; every held point where no foot is among them). Sample j moves the IK's
+    CoM target ``frac[j]`` of the way across (lateral) and a random part of that fore and aft:
+    on 71 deg / 0.22 m the left foot on rung 0 and the right one on the ground keep the hips
+    ~0.2 m behind the left foot (the left knee meets rung 1 further forward), and balancing on
+    the left foot and the hands then needs the grip beyond the real hand's 91 N; a CoM 2-3 cm
+    further left, over the foot, needs less (LP margin -0.005 -> +0.003..+0.009)."""
     d = mujoco.MjData(problem.model)
     d.qpos[:] = q_seed
     mujoco.mj_kinematics(problem.model, d)
     mujoco.mj_comPos(problem.model, d)
     com = d.subtree_com[1, :2]
-    out = np.zeros((len(new_holds), 2))
-    for j, h in enumerate(new_holds):
-        pts = [
-            hold.point_world_m[hold.contact_mask].mean(axis=0)
-            for hold in (dict(support) | dict(h)).values()
-            if hold.active and hold.contact_mask.any()
-        ]
-        out[j] = frac[j] * (np.mean(pts, axis=0)[:2] - com)
+    fore = rng.uniform(0.0, 1.0, len(loaded))
+    out = np.zeros((len(loaded), 2))
+    for j, holds in enumerate(loaded):
+        live = {k: h for k, h in holds.items() if h.active and h.contact_mask.any()}
+        feet = {k: h for k, h in live.items() if k.endswith("foot")} or live
+        pts = [h.point_world_m[h.contact_mask].mean(axis=0) for h in feet.values()]
+        delta = np.mean(pts, axis=0)[:2] - com
+        out[j] = frac[j] * np.array([fore[j] * delta[0], delta[1]])
     return out
 
 
@@ -374,7 +379,9 @@ def _primitive(
                 for h in new_holds
             ]
         )
-    shift = _com_shifts(problem, seed_q, new_holds, support, s.com_shift_frac * scale)
+    nxt = problem.steps[i_step + 1].primitive.limbs if i_step + 1 < len(problem.steps) else ()
+    loaded: list[dict[Limb, Hold]] = [{k: v for k, v in (support | h).items() if k not in nxt} for h in new_holds]
+    shift = _com_shifts(problem, seed_q, loaded, s.com_shift_frac * scale, rng)
     j_dest, resp = yield from _sample(
         problem, ctx, rng, s, "destination", s_new, also, free_stance(), seed_q, 1.0, shift
     )
@@ -397,8 +404,21 @@ def _primitive(
     goal = stance_of({k: offset(h, prim.approach_m) for k, h in chosen.items()})
     waypoints.append((goal, q_dest))
     for goal, q_ref in waypoints:
+        # A limb swung well behind its hold moves the CoM off a marginal balance: lean the
+        # samples toward the feet that carry the robot, as the destinations do.
+        lean = _com_shifts(problem, q_ref, [support] * n, s.com_shift_frac * scale, rng)
         j, resp = yield from _sample(
-            problem, ctx, rng, s, "waypoint", s_support, (), goal, q_ref, s.waypoint_posture
+            problem,
+            ctx,
+            rng,
+            s,
+            "waypoint",
+            s_support,
+            (),
+            goal,
+            q_ref,
+            s.waypoint_posture,
+            lean,
         )
         knots.append(resp.q[j])
         knot_f.append(resp.forces_n[j])
