@@ -8,12 +8,16 @@ arrays for continuity (no body joint moves more than the planner's resolution be
 consecutive configurations). Both execution modes (batched, sequential) are checked (same seed
 -> same plan is tested in tests/test_planner.py).
 
-The plans here are whatever the planner reaches on a stock-robot ladder within a fixed number
-of attempts (deterministic: no wall-clock cutoff binds); the test requires at least the first
-primitive planned, so that there is a path to check.
+The batched plan is the issue's must-show: on 71 deg / 0.22 m the stock robot, with a fixed
+seed, plans all 7 primitives and then one more rung (moveLHand ... moveRFoot again: 11
+primitives). The sequential plan (the paper's one-sample-at-a-time mode, much slower on a CPU)
+is the mount (the first 3 primitives) of the same ladder. No wall-clock cutoff binds: both are
+deterministic; a platform whose floating point sends the descent elsewhere gets a few restarts.
 """
 
 from __future__ import annotations
+
+from dataclasses import replace
 
 import jax.numpy as jnp
 import mujoco
@@ -30,16 +34,43 @@ from ladderjax.planner.run import build_setup, plan_all
 from ladderjax.robot.names import BODY_JOINTS
 from ladderjax.variants.hardware import HardwareVariant
 
-LADDER = LadderSpec(incline_deg=75.0, rung_spacing_m=0.25)
-SETTINGS = PlannerSettings(n_samples=16, time_limit_s=1e4, rungs=1, seed=0, max_attempts=2)
+LADDER = LadderSpec(incline_deg=71.0, rung_spacing_m=0.22)
+SETTINGS = PlannerSettings(n_samples=16, time_limit_s=1e4, rungs=2, seed=0, max_attempts=4)
+MOUNT = replace(SETTINGS, rungs=0)
+CLIMB = [
+    "placeHands",
+    "placeLFoot",
+    "placeRFoot",
+    "moveLHand",
+    "moveRHand",
+    "moveLFoot",
+    "moveRFoot",
+    "moveLHand",
+    "moveRHand",
+    "moveLFoot",
+    "moveRFoot",
+]
 
 
 @pytest.fixture(scope="module")
 def planned():
     setup = build_setup([LADDER], [HardwareVariant()], SETTINGS, batch=16)
     (batched,) = plan_all(setup, SETTINGS, "batched")
-    (sequential,) = plan_all(setup, SETTINGS, "sequential")
+    mount = build_setup([LADDER], [HardwareVariant()], MOUNT, batch=16)
+    (sequential,) = plan_all(mount, MOUNT, "sequential")
     return setup.problems[0].model, {"batched": batched, "sequential": sequential}
+
+
+def test_stock_robot_mounts_and_climbs_one_more_rung(planned) -> None:
+    """The issue's must-show: all 7 primitives, then 4-7 again, every one planned."""
+    _, plans = planned
+    plan = plans["batched"]
+    assert [p.name for p in plan.primitives] == CLIMB
+    assert [p.state for p in plan.primitives] == ["planned"] * len(CLIMB), plan.summary()
+    assert plan.n_planned == len(CLIMB)
+    # The sequential mode mounts the same ladder.
+    mount = plans["sequential"]
+    assert [p.state for p in mount.primitives] == ["planned"] * 3, mount.summary()
 
 
 def _stance(plan: Plan, i: int) -> Stance:
@@ -50,7 +81,7 @@ def _stance(plan: Plan, i: int) -> Stance:
 def test_plan_recheck_feasible(planned, mode) -> None:
     model, plans = planned
     plan = plans[mode]
-    assert plan.n_planned >= 1, plan.summary()
+    assert plan.n_planned >= 3, plan.summary()
     assert plan.qpos.shape[0] > 2
     ctx = make_context(model)
     check = batched_check(ctx)
