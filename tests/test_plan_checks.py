@@ -31,25 +31,15 @@ from ladderjax.ladder.spec import LadderSpec
 from ladderjax.planner.descent import PlannerSettings
 from ladderjax.planner.plan import Plan
 from ladderjax.planner.run import build_setup, plan_all
+from ladderjax.report.table import PRIMITIVE_NAMES
 from ladderjax.robot.names import BODY_JOINTS
 from ladderjax.variants.hardware import HardwareVariant
 
 LADDER = LadderSpec(incline_deg=71.0, rung_spacing_m=0.22)
 SETTINGS = PlannerSettings(n_samples=16, time_limit_s=1e4, rungs=2, seed=0, max_attempts=4)
 MOUNT = replace(SETTINGS, rungs=0)
-CLIMB = [
-    "placeHands",
-    "placeLFoot",
-    "placeRFoot",
-    "moveLHand",
-    "moveRHand",
-    "moveLFoot",
-    "moveRFoot",
-    "moveLHand",
-    "moveRHand",
-    "moveLFoot",
-    "moveRFoot",
-]
+# The paper's 7, then the climbing cycle (the last 4) once more.
+CLIMB = [*PRIMITIVE_NAMES, *PRIMITIVE_NAMES[3:]]
 
 
 @pytest.fixture(scope="module")
