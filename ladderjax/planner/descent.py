@@ -380,7 +380,9 @@ def _primitive(
             ]
         )
     nxt = problem.steps[i_step + 1].primitive.limbs if i_step + 1 < len(problem.steps) else ()
-    loaded: list[dict[Limb, Hold]] = [{k: v for k, v in (support | h).items() if k not in nxt} for h in new_holds]
+    loaded: list[dict[Limb, Hold]] = [
+        {k: v for k, v in (support | h).items() if k not in nxt} for h in new_holds
+    ]
     shift = _com_shifts(problem, seed_q, loaded, s.com_shift_frac * scale, rng)
     j_dest, resp = yield from _sample(
         problem, ctx, rng, s, "destination", s_new, also, free_stance(), seed_q, 1.0, shift
