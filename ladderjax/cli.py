@@ -13,6 +13,7 @@ Commands:
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 from collections.abc import Sequence
@@ -174,6 +175,14 @@ def _cmd_report(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cpu_count() -> int:
+    """CPU cores this process may use (the default of ``--physics-threads``)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not Linux
+        return os.cpu_count() or 1
+
+
 def _configure_jax(device: str | None) -> None:
     """float64 (the equilibrium LP), JAX's persistent compilation cache, the device."""
     import jax
@@ -206,14 +215,23 @@ def _check_flags(args: argparse.Namespace) -> None:
             raise field_error(ConfigError, flag, value, f"an integer >= {lo}")
     if not args.time_limit > 0:
         raise field_error(ConfigError, "--time-limit", args.time_limit, "a number > 0")
+    for flag, value in (
+        ("--physics-backend", args.physics_backend),
+        ("--physics-threads", args.physics_threads),
+    ):
+        if value is not None and not args.validate:
+            raise field_error(ConfigError, flag, value, "it only with --validate")
+    if args.physics_threads is not None and args.physics_threads < 1:
+        raise field_error(ConfigError, "--physics-threads", args.physics_threads, "an integer >= 1")
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
     _check_flags(args)
     _configure_jax(args.device)
+    from ladderjax.physics import PhysicsSettings
     from ladderjax.planner.descent import PlannerSettings
-    from ladderjax.report.table import column, read_results
-    from ladderjax.sweep import PAPER_VARIANTS, ProgressBar, load_sweep, run_sweep
+    from ladderjax.report.table import column, has_physics, read_results
+    from ladderjax.sweep import PAPER_VARIANTS, ProgressBar, SweepPhysics, load_sweep, run_sweep
 
     variants_file = DEFAULT_VARIANTS if args.variants is None else args.variants
     names = args.variant
@@ -225,12 +243,17 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         rungs=args.rungs,
         max_attempts=args.max_attempts,
     )
-    spec = load_sweep(variants_file, args.ladders, names, range(args.seeds), settings)
-    record = {
-        "variants_file": variants_file,
-        "ladders_file": args.ladders,
-        "execution": {"chunk": args.chunk, "batch": args.batch, "device": args.device},
-    }
+    physics = None
+    threads = 1
+    execution = {"chunk": args.chunk, "batch": args.batch, "device": args.device}
+    if args.validate:
+        physics = SweepPhysics(PhysicsSettings(), args.physics_backend or "mujoco")
+        threads = args.physics_threads or _cpu_count()
+        execution["physics_threads"] = threads
+    spec = load_sweep(
+        variants_file, args.ladders, names, range(args.seeds), settings, physics=physics
+    )
+    record = {"variants_file": variants_file, "ladders_file": args.ladders, "execution": execution}
     print(
         f"sweep: {len(spec.variants)} variants x {len(spec.ladders)} ladders x "
         f"{len(spec.seeds)} seeds = {spec.n_problems} problems -> {args.out}"
@@ -245,6 +268,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
             resume=args.resume,
             record=record,
             progress=bar,
+            physics_threads=threads,
         )
     finally:
         bar.close()
@@ -255,6 +279,14 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         f"{result.n_rows} rows ({result.n_planned} planned now, {result.n_resumed} resumed): "
         f"{n_full} fully solved, {n_mounted} mounted"
     )
+    if has_physics(table):
+        completed = column(table, "physics_completed").to_numpy()
+        n_success = int(column(table, "physics_success").to_numpy().sum())
+        print(
+            f"physics: {n_success} plans completed in full; primitives completed "
+            f"{int(completed.sum())} of {int(column(table, 'n_planned').to_numpy().sum())} "
+            f"planned; {int((completed >= 3).sum())} mounted in physics"
+        )
     print(f"wrote {result.results_parquet}, {result.results_csv}, plans in {args.out}/plans/")
     print(f"done in {result.wall_s:.1f} s")
     return 0
@@ -321,7 +353,8 @@ def build_parser() -> argparse.ArgumentParser:
             "variants of configs/hardware.yaml (stock, legpitch+10, knees-1.5cm, "
             "legpitch+10_knees-1.5cm), 1 seed, 8 samples, 2 attempts, a 60 s cutoff: about 4 "
             "minutes on a 2-core CPU, half of it compiling. Rows are committed chunk by chunk; "
-            "--resume continues a killed sweep."
+            "--resume continues a killed sweep. --validate also rolls every plan out in "
+            "physics and adds the physics_* columns (primitives completed in physics ...)."
         ),
     )
     p.add_argument(
@@ -379,6 +412,25 @@ def build_parser() -> argparse.ArgumentParser:
         type=int,
         default=SWEEP_BATCH,
         help="samples per compiled call (default %(default)s)",
+    )
+    p.add_argument(
+        "--validate",
+        action="store_true",
+        help="also roll every plan out in physics (its own variant, friction 2.0) and add the "
+        "physics_* columns (primitives completed in physics, success, first failure ...)",
+    )
+    p.add_argument(
+        "--physics-backend",
+        choices=["mujoco", "mjx"],
+        default=None,
+        help="physics engine of --validate: mujoco (the C engine, default) or mjx",
+    )
+    p.add_argument(
+        "--physics-threads",
+        type=int,
+        default=None,
+        metavar="N",
+        help="MuJoCo C rollout threads of --validate (default: the CPU cores)",
     )
     p.set_defaults(func=_cmd_sweep)
     return parser

@@ -2,7 +2,8 @@
 hand counts, heatmap images, the report folder, and the notebook executed end to end.
 
 Every table here is synthetic and built in this file: 4 inclines x 3 rung spacings x 2 variants,
-with the primitives planned per ladder written out below as literal matrices.
+with the primitives planned per ladder written out below as literal matrices (and, for the
+physics columns of ``sweep --validate``, the primitives completed in physics).
 """
 
 from __future__ import annotations
@@ -19,8 +20,12 @@ from nbclient import NotebookClient
 
 from ladderjax.errors import ConfigError
 from ladderjax.report import (
+    NO_PLAN,
+    PHYSICS_COLUMNS,
+    PHYSICS_SUMMARY_COLUMNS,
     PRIMITIVE_NAMES,
     RESULT_COLUMNS,
+    SUMMARY_COLUMNS,
     UNATTRIBUTED,
     attribution_table,
     heatmap_grid,
@@ -123,7 +128,8 @@ def _error_line(df: pd.DataFrame) -> str:
 
 
 def test_schema_columns_match_fixture(results: pd.DataFrame) -> None:
-    assert [c.name for c in RESULT_COLUMNS] == list(results.columns)
+    assert [c.name for c in RESULT_COLUMNS if not c.optional] == list(results.columns)
+    assert [c for c in RESULT_COLUMNS if c.optional] == list(PHYSICS_COLUMNS)
 
 
 def test_validate_accepts_and_fixes_dtypes(results: pd.DataFrame) -> None:
@@ -299,6 +305,142 @@ def test_write_report(results: pd.DataFrame, tmp_path: Path) -> None:
     assert all(p.is_file() and p.stat().st_size > 1_000 for p in written)
     text = written[2].read_text()
     assert str(path) in text and "| legpitch+10 | 10 |" in text
+
+
+# --- physics columns (sweep --validate) -----------------------------------------------------------
+
+# Primitives completed in physics per ladder (<= N_PLANNED; 0 where nothing was planned).
+PHYSICS_COMPLETED = {
+    "stock": [[2, 7, 3], [1, 5, 0], [3, 0, 0], [1, 0, 0]],
+    "legpitch+10": [[9, 4, 7], [2, 7, 4], [0, 3, 1], [1, 2, 0]],
+}
+
+
+def _physics_table() -> pd.DataFrame:
+    """The table of :func:`_table` with the physics columns of a validated sweep."""
+    df = _table()
+    rows = []
+    for r in df.itertuples(index=False):
+        i, j = INCLINES_DEG.index(r.incline_deg), SPACINGS_M.index(r.rung_spacing_m)
+        n, done = int(r.n_planned), PHYSICS_COMPLETED[str(r.variant)][i][j]
+        assert done <= n
+        success = n > 0 and done == n
+        fell = n > 0 and not success and (i + j) % 2 == 0
+        if n == 0:
+            reason = NO_PLAN
+        elif success:
+            reason = ""
+        else:
+            reason = f"{(PRIMITIVE_NAMES * 2)[done]}[0]: left_hand slipped 0.1 m (> 0.03 m)"
+        rows.append(
+            {
+                "physics_completed": done,
+                "physics_success": success,
+                "physics_reason": reason,
+                "physics_fell": fell,
+                "physics_diverged": False,
+                "physics_peak_torque_fraction": 0.1 * (i + j) + 0.05 if n else np.nan,
+            }
+        )
+    return pd.concat([df, pd.DataFrame(rows)], axis=1)
+
+
+def _physics_cells(variant: str) -> list[tuple[int, int]]:
+    """(planned, completed) of each ladder of ``variant``."""
+    return [
+        (n, PHYSICS_COMPLETED[variant][i][j])
+        for i, row in enumerate(N_PLANNED[variant])
+        for j, n in enumerate(row)
+    ]
+
+
+def test_physics_columns_are_optional_as_a_group(tmp_path: Path) -> None:
+    physics = _physics_table()
+    table = validate_results(physics)
+    assert table["physics_completed"].dtype == np.int64
+    assert table["physics_success"].dtype == np.bool_
+    assert np.isnan(table["physics_peak_torque_fraction"]).sum() == 4  # the n_planned 0 runs
+    assert "physics_completed" not in validate_results(_table()).columns  # plain: still valid
+    message = _error_line(physics.drop(columns=["physics_fell"]))
+    assert "results.physics_fell" in message and "missing" in message
+    assert "come together" in message
+    bad = physics.copy()
+    over = int(np.argmax(bad["n_planned"].to_numpy() == 3))
+    bad.loc[over, "physics_completed"] = 4
+    message = _error_line(bad)
+    assert "results.physics_completed = 4" in message and "<= n_planned (n_planned = 3)" in message
+    bad = physics.copy()
+    ok = int(np.argmax(bad["physics_success"].to_numpy() & (bad["n_planned"].to_numpy() > 1)))
+    assert bool(bad.loc[ok, "physics_success"])
+    bad.loc[ok, "physics_completed"] -= 1
+    assert "n_planned on success" in _error_line(bad)
+    bad = physics.copy()
+    bad["physics_reason"] = bad["physics_reason"].where(bad["n_planned"] > 0, None)
+    assert "results.physics_reason" in _error_line(bad)
+    for suffix in (".parquet", ".csv"):
+        back = read_results(write_results(physics, tmp_path / f"physics{suffix}"))
+        pd.testing.assert_frame_equal(back, table)
+        n_success = int(np.sum(table["physics_reason"].to_numpy() == ""))
+        assert int(np.sum(back["physics_reason"].to_numpy() == "")) == n_success > 0
+
+
+def test_physics_summary_equals_hand_counts() -> None:
+    physics = _physics_table()
+    summary = summary_table(physics).set_index("variant")
+    assert list(summary.columns) == [*SUMMARY_COLUMNS[1:], *PHYSICS_SUMMARY_COLUMNS]
+    assert list(summary_table(_table()).columns) == list(SUMMARY_COLUMNS)  # plain: as before
+    text = summary_markdown(physics)
+    for variant in N_PLANNED:
+        cells = _physics_cells(variant)
+        done = [d for _, d in cells]
+        row = summary.loc[variant]
+        assert row["n_validated"] == sum(1 for n, _ in cells if n > 0)
+        assert row["mean_physics_completed"] == pytest.approx(sum(done) / 12)
+        assert row["n_physics_mounted"] == sum(1 for d in done if d >= 3)
+        assert row["n_physics_fully_solved"] == sum(1 for d in done if d >= 7)
+        assert row["physics_mounted_pct"] == pytest.approx(100 * row["n_physics_mounted"] / 12)
+        assert row["n_physics_success"] == sum(1 for n, d in cells if 0 < n == d)
+        # Physics never completes more than was planned.
+        assert row["mean_physics_completed"] <= row["mean_n_planned"]
+        assert row["n_physics_mounted"] <= row["n_mounted"]
+        validated = sum(1 for n, _ in cells if n > 0)
+        mounted = sum(1 for n, _ in cells if n >= 3)
+        mounted_physics = sum(1 for d in done if d >= 3)
+        line = (
+            f"| {variant} | {validated}/12 ({100 * validated / 12:.1f}%) | "
+            f"{sum(n for n, _ in cells) / 12:.2f} | {sum(done) / 12:.2f} | "
+            f"{mounted}/12 ({100 * mounted / 12:.1f}%) | "
+            f"{mounted_physics}/12 ({100 * mounted_physics / 12:.1f}%) |"
+        )
+        assert line in text, line
+    assert "## Planned vs completed in physics" in text
+    assert "![physics heatmaps](heatmaps_physics.png)" in text
+    plain = summary_markdown(_table())
+    assert "physics" not in plain.lower()
+    # The plain report's lines all appear, in order, in the physics one.
+    lines = iter(text.splitlines())
+    assert all(any(line == other for other in lines) for line in plain.splitlines())
+
+
+def test_write_report_with_physics(tmp_path: Path) -> None:
+    physics = _physics_table()
+    path = write_results(physics, tmp_path / "results.parquet")
+    written = write_report(path, tmp_path / "report", difference=False)
+    names = ["heatmaps.png", "heatmaps_physics.png", "attribution.png", "summary.md"]
+    assert [p.name for p in written] == names
+    assert all(p.is_file() and p.stat().st_size > 1_000 for p in written)
+    planned, completed = imread(written[0]), imread(written[1])
+    assert planned.shape == completed.shape and np.abs(planned - completed).max() > 0.1
+    for variant in N_PLANNED:
+        grid = heatmap_grid(physics, variant, "physics_completed")
+        expected = np.minimum(np.array(PHYSICS_COMPLETED[variant], dtype=float), 7)
+        assert np.array_equal(grid.n_planned, expected) and grid.value == "physics_completed"
+        assert grid.n_clipped == sum(1 for _, d in _physics_cells(variant) if d > 7)
+    assert "mean primitives completed in physics" in written[3].read_text()
+    with pytest.raises(ConfigError, match="value = 'physics_completed'"):
+        heatmap_grid(_table(), "stock", "physics_completed")
+    plain = write_report(_table(), tmp_path / "plain", difference=False)
+    assert [p.name for p in plain] == ["heatmaps.png", "attribution.png", "summary.md"]
 
 
 # --- notebook ------------------------------------------------------------------------------------

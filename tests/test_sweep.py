@@ -15,13 +15,21 @@ mount only, one attempt, a time limit that does not bind, so rows are determinis
   ``RESOURCE_EXHAUSTED``);
 - bad inputs (missing file, unknown variant key or name, empty grid, incline 120 deg, spacing
   0, a non-empty folder without ``--resume``, ``--resume`` with other inputs) end with one line
-  on stderr naming the field and status 2, and write nothing.
+  on stderr naming the field and status 2, and write nothing;
+- ``--validate``: the small sweep's plans, validated in physics by the runner (4 per chunk, 2
+  rollout threads), get physics columns that equal ``validate_plan`` of each saved plan run
+  alone (the oracle), never more primitives completed than planned, and ``not validated`` for
+  a plan with nothing planned; its planning columns are the small sweep's; resuming with
+  another ``--validate`` or physics backend fails naming the field, and the report of the
+  folder draws the physics heatmap.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import io
 import json
+import math
 import shutil
 import signal
 import subprocess
@@ -35,18 +43,21 @@ import pandas as pd
 import pytest
 
 from ladderjax.cli import main
+from ladderjax.physics import validate_plan
 from ladderjax.planner.descent import PlannerSettings
-from ladderjax.planner.plan import Plan, load_plan
-from ladderjax.report.table import read_results
+from ladderjax.planner.plan import Plan, PrimitiveStatus, load_plan
+from ladderjax.report.table import NO_PLAN, PHYSICS_COLUMNS, read_results
 from ladderjax.sweep import (
     OutOfMemoryError,
     ProgressBar,
+    SweepPhysics,
     SweepProblem,
     SweepProgress,
     load_sweep,
     run_sweep,
     split_chunks,
     sweep_problems,
+    validate_chunk,
 )
 from ladderjax.sweep.store import plan_relpath
 
@@ -340,6 +351,18 @@ BAD_INPUTS = [
         ["grid.yaml", "rung_spacing_m = 0.0"],
     ),
     ("chunk 0", None, ["--chunk", "0"], ["--chunk = 0"]),
+    (
+        "physics flag without --validate",
+        None,
+        ["--physics-backend", "mjx"],
+        ["--physics-backend = 'mjx'", "--validate"],
+    ),
+    (
+        "physics threads 0",
+        None,
+        ["--validate", "--physics-threads", "0"],
+        ["--physics-threads = 0"],
+    ),
     ("too many rungs", None, ["--rungs", "9"], ["rungs", "ladder inc90_sp0.300"]),
 ]
 
@@ -433,4 +456,173 @@ def test_resume_of_a_finished_sweep_plans_nothing(
     assert f"0 planned now, {N_ROWS} resumed" in capsys.readouterr().out
     pd.testing.assert_frame_equal(
         read_results(out / "results.parquet"), read_results(small_sweep / "results.parquet")
+    )
+
+
+# --- sweep --validate ----------------------------------------------------------------------------
+
+PHYSICS_NAMES = [c.name for c in PHYSICS_COLUMNS]
+
+
+@pytest.fixture(scope="module")
+def validated_sweep(small_sweep: Path, inputs: Path, tmp_path_factory: pytest.TempPathFactory):
+    """The small sweep's problems with physics validation: the runner with ``--validate``'s
+    spec, planning stubbed by the small sweep's saved plans (planning is tested above), 4
+    problems per chunk and 2 rollout threads (plans of different lengths in one batch)."""
+    spec = load_sweep(
+        inputs / "hw.yaml",
+        inputs / "grid.yaml",
+        None,
+        (0, 1),
+        TINY_SETTINGS,
+        physics=SweepPhysics(),
+    )
+    out = tmp_path_factory.mktemp("validated") / "out"
+    planner = _stub_planner(small_sweep, spec, [], oom_above=N_ROWS)
+    run_sweep(spec, out, chunk_size=4, planner=planner, physics_threads=2)
+    return out
+
+
+def test_validated_sweep_physics_columns_equal_validate_plan(
+    validated_sweep: Path, small_sweep: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    table = read_results(validated_sweep / "results.parquet")
+    pd.testing.assert_frame_equal(table, read_results(validated_sweep / "results.csv"))
+    assert list(table.columns[-len(PHYSICS_NAMES) :]) == PHYSICS_NAMES
+    # Validation adds columns and changes none of the planning ones.
+    plain = read_results(small_sweep / "results.parquet")
+    pd.testing.assert_frame_equal(table.drop(columns=PHYSICS_NAMES), plain)
+    n_validated = 0
+    for row in table.itertuples(index=False):
+        assert 0 <= row.physics_completed <= row.n_planned, row.plan_path
+        plan = load_plan(validated_sweep / str(row.plan_path))
+        if plan.n_planned == 0:
+            assert (row.physics_completed, row.physics_success) == (0, False)
+            assert (row.physics_reason, row.physics_fell, row.physics_diverged) == (
+                NO_PLAN,
+                False,
+                False,
+            )
+            assert math.isnan(row.physics_peak_torque_fraction)
+            continue
+        n_validated += 1
+        oracle = validate_plan(plan)  # alone, with its own variant, default physics settings
+        assert row.physics_completed == oracle.primitives_completed, row.plan_path
+        got = (row.physics_success, row.physics_reason, row.physics_fell, row.physics_diverged)
+        assert got == (oracle.success, oracle.reason, oracle.fell, oracle.diverged)
+        assert row.physics_peak_torque_fraction == oracle.peak_torque_fraction
+    assert n_validated > 0  # the test compares something
+    config = json.loads((validated_sweep / "resolved_config.json").read_text())["config"]
+    assert config["inputs"]["validate"] is True
+    assert config["inputs"]["physics"]["backend"] == "mujoco"
+    assert config["inputs"]["physics"]["settings"]["friction"] == 2.0
+    assert config["execution"]["physics_threads"] == 2
+    plain_config = json.loads((small_sweep / "resolved_config.json").read_text())["config"]
+    assert (plain_config["inputs"]["validate"], plain_config["inputs"]["physics"]) == (False, None)
+    # The report of the folder compares planned and completed, with the physics heatmap.
+    report = validated_sweep.parent / "report"
+    capsys.readouterr()
+    assert main(["report", str(validated_sweep), "--out", str(report)]) == 0
+    assert (report / "heatmaps_physics.png").stat().st_size > 1_000
+    text = (report / "summary.md").read_text()
+    assert "## Planned vs completed in physics" in text
+    section = text.split("## Planned vs completed in physics")[1].split("##")[0]
+    for variant in ("stock", "legpitch+10"):
+        rows = table[table["variant"] == variant]
+        planned, completed = rows["n_planned"].mean(), rows["physics_completed"].mean()
+        cells = next(line for line in section.splitlines() if line.startswith(f"| {variant} |"))
+        assert cells.split(" | ")[2:4] == [f"{planned:.2f}", f"{completed:.2f}"], cells
+
+
+def test_validate_chunk_measures_each_plan_as_if_alone() -> None:
+    """A batch runs every plan as long as its longest; each is measured on its own length, so
+    its outcome is the one it has alone (the chunk it was planned in does not matter)."""
+    data = ROOT / "tests" / "data"
+    long, short = load_plan(data / "plan_place_hands"), load_plan(data / "hold_lean_back")
+    failed = [PrimitiveStatus(p.name, p.cycle, "failed") for p in short.primitives]
+    nothing = dataclasses.replace(short, primitives=failed)  # nothing planned: not rolled out
+    outcomes = validate_chunk([short, nothing, long], SweepPhysics(), threads=2)
+    assert outcomes[1] is None
+    for plan, got in ((short, outcomes[0]), (long, outcomes[2])):
+        assert got is not None
+        alone = validate_plan(plan)
+        assert dataclasses.replace(got, wall_s=0.0) == dataclasses.replace(alone, wall_s=0.0)
+    assert outcomes[0] is not None and outcomes[2] is not None
+    assert outcomes[0].n_steps < outcomes[2].n_steps  # the batch ran past the short plan
+
+
+def test_resume_with_other_validate_fails_naming_the_field(
+    small_sweep: Path, validated_sweep: Path, inputs: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    for folder, extra, words in (
+        (small_sweep, ["--validate"], "inputs.validate = True now, False on disk"),
+        (validated_sweep, [], "inputs.validate = False now, True on disk"),
+        (
+            validated_sweep,
+            ["--validate", "--physics-backend", "mjx"],
+            "inputs.physics.backend = 'mjx' now, 'mujoco' on disk",
+        ),
+    ):
+        before = files_of(folder)
+        capsys.readouterr()
+        assert main(sweep_args(inputs, folder, "--resume", *extra)) == 2
+        err = capsys.readouterr().err.strip()
+        assert err.startswith("ladderjax: error:") and "\n" not in err
+        assert words in err and "--validate" in err, err
+        assert files_of(folder) == before
+
+
+def test_resume_of_a_sweep_recorded_before_validate_existed(
+    small_sweep: Path, inputs: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """A resolved config without ``validate`` and ``physics`` (as written before --validate
+    existed) is a sweep without validation."""
+    out = tmp_path / "old"
+    shutil.copytree(small_sweep, out)
+    resolved = out / "resolved_config.json"
+    doc = json.loads(resolved.read_text())
+    del doc["config"]["inputs"]["validate"], doc["config"]["inputs"]["physics"]
+    resolved.write_text(json.dumps(doc))
+    capsys.readouterr()
+    assert main(sweep_args(inputs, out, "--resume", "--validate")) == 2
+    assert "inputs.validate = True now, False on disk" in capsys.readouterr().err
+    assert main(sweep_args(inputs, out, "--resume")) == 0
+    assert f"0 planned now, {N_ROWS} resumed" in capsys.readouterr().out
+
+
+def test_resume_of_a_finished_validated_sweep_from_the_command_line(
+    validated_sweep: Path, inputs: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "copy"
+    shutil.copytree(validated_sweep, out)
+    (out / "results.parquet").unlink()
+    capsys.readouterr()
+    args = sweep_args(inputs, out, "--resume", "--validate", "--physics-threads", "2")
+    assert main(args) == 0
+    printed = capsys.readouterr().out
+    assert f"0 planned now, {N_ROWS} resumed" in printed
+    table = read_results(out / "results.parquet")
+    n_success = int(table["physics_success"].to_numpy().sum())
+    assert f"physics: {n_success} plans completed in full" in printed
+    pd.testing.assert_frame_equal(table, read_results(validated_sweep / "results.parquet"))
+
+
+@pytest.mark.slow
+def test_validated_sweep_resumes_a_lost_chunk_from_the_command_line(
+    validated_sweep: Path, inputs: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """``sweep --validate --resume`` plans and validates the chunk a killed sweep had not
+    committed (seed 1): the table equals the uninterrupted one, timing aside."""
+    out = tmp_path / "resumed"
+    shutil.copytree(validated_sweep, out)
+    for name in ("results.parquet", "results.csv", "chunks/chunk-00001.parquet"):
+        (out / name).unlink()
+    capsys.readouterr()
+    args = sweep_args(inputs, out, "--resume", "--validate", "--physics-threads", "2")
+    assert main([*args, "--chunk", "4", "--device", "cpu"]) == 0
+    assert f"{N_ROWS // 2} planned now, {N_ROWS // 2} resumed" in capsys.readouterr().out
+    resumed = read_results(out / "results.parquet")
+    reference = read_results(validated_sweep / "results.parquet")
+    pd.testing.assert_frame_equal(
+        resumed.drop(columns=TIMING_COLUMNS), reference.drop(columns=TIMING_COLUMNS)
     )

@@ -4,6 +4,9 @@ x = rung spacing (cm), y = incline (deg), cell = primitives planned in sequence,
 mount and the first climbing cycle: values above 7 (extra rungs) are clipped at 7 and the figure
 says how many were; with several seeds a cell is their mean. One panel per variant, side by side,
 on one shared colour scale; optionally a second row of differences from a baseline variant.
+
+The same figure draws the primitives completed in physics (``value="physics_completed"``, a
+table of ``sweep --validate``) instead of those planned.
 """
 
 from __future__ import annotations
@@ -18,7 +21,13 @@ import pandas as pd
 
 from ladderjax.errors import ConfigError, field_error
 from ladderjax.report._figure import new_figure, save_figure
-from ladderjax.report.table import N_FULL_CYCLE, rows_of, validate_results, variant_order
+from ladderjax.report.table import (
+    N_FULL_CYCLE,
+    has_physics,
+    rows_of,
+    validate_results,
+    variant_order,
+)
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -31,6 +40,37 @@ logger = logging.getLogger(__name__)
 _KEY_DECIMALS = 6
 
 
+class HeatmapValue(NamedTuple):
+    """The words of a heatmap of one count: the colour bar's label, the figure's title, what a
+    panel's title calls the ladders whose cell is 7 (one seed; several seeds), and the runs
+    whose count is clipped at 7."""
+
+    label: str
+    title: str
+    reached: str
+    reached_by_all: str
+    clipped: str
+
+
+# Columns a heatmap can draw (primitive counts on the paper's 0-7 scale).
+HEATMAP_VALUES: dict[str, HeatmapValue] = {
+    "n_planned": HeatmapValue(
+        "primitives planned (of 7)",
+        "Primitives planned per ladder (mount + first climbing cycle)",
+        "fully solved",
+        "solved by all",
+        "planned extra rungs",
+    ),
+    "physics_completed": HeatmapValue(
+        "primitives completed in physics (of 7)",
+        "Primitives completed in physics per ladder (mount + first climbing cycle)",
+        "completed in physics",
+        "completed in physics by all",
+        "completed extra rungs in physics",
+    ),
+}
+
+
 class HeatmapGrid(NamedTuple):
     """One variant's heatmap data.
 
@@ -38,10 +78,12 @@ class HeatmapGrid(NamedTuple):
         variant: Variant name.
         incline_deg: (n_incline,) row coordinates, ascending.
         rung_spacing_cm: (n_spacing,) column coordinates, ascending.
-        n_planned: (n_incline, n_spacing) mean over seeds of ``min(n_planned, 7)``; NaN where
-            the variant has no run of that ladder.
+        n_planned: (n_incline, n_spacing) mean over seeds of ``min(n_planned, 7)`` (of
+            ``min(physics_completed, 7)`` when ``value`` is that); NaN where the variant has
+            no run of that ladder.
         n_seeds: Most runs (seeds) of any one cell.
-        n_clipped: Runs whose ``n_planned`` exceeded 7 (clipped).
+        n_clipped: Runs whose count exceeded 7 (clipped).
+        value: The column counted: ``n_planned`` or ``physics_completed``.
     """
 
     variant: str
@@ -50,6 +92,7 @@ class HeatmapGrid(NamedTuple):
     n_planned: np.ndarray
     n_seeds: int
     n_clipped: int
+    value: str = "n_planned"
 
 
 def _axes_of(df: pd.DataFrame) -> tuple[np.ndarray, np.ndarray]:
@@ -72,31 +115,43 @@ def _check_variants(df: pd.DataFrame, variants: Sequence[str] | None) -> list[st
     return list(variants)
 
 
-def heatmap_grid(df: pd.DataFrame, variant: str) -> HeatmapGrid:
+def _check_value(df: pd.DataFrame, value: str) -> None:
+    if value not in HEATMAP_VALUES:
+        raise field_error(ConfigError, "value", value, f"one of {list(HEATMAP_VALUES)}")
+    if value == "physics_completed" and not has_physics(df):
+        raise field_error(
+            ConfigError, "value", value, "n_planned: the table has no physics columns (--validate)"
+        )
+
+
+def heatmap_grid(df: pd.DataFrame, variant: str, value: str = "n_planned") -> HeatmapGrid:
     """Heatmap data of one variant, on the ladder axes of the whole table.
 
     Args:
         df: Results table (validated here).
         variant: Variant name.
+        value: The count drawn: ``n_planned`` or ``physics_completed`` (physics columns).
 
     Returns:
         The grid; every variant of one table gets the same axes.
 
     Raises:
-        ConfigError: The table does not fit the schema, or ``variant`` is not in it.
+        ConfigError: The table does not fit the schema, ``variant`` is not in it, or it has
+            no column ``value``.
     """
     df = validate_results(df)
     _check_variants(df, [variant])
-    return _grid(df, variant)
+    _check_value(df, value)
+    return _grid(df, variant, value)
 
 
-def _grid(df: pd.DataFrame, variant: str) -> HeatmapGrid:
+def _grid(df: pd.DataFrame, variant: str, value: str = "n_planned") -> HeatmapGrid:
     """:func:`heatmap_grid` of a validated table."""
     incline_deg, spacing_m = _axes_of(df)
     rows = rows_of(df, variant)
     i = np.searchsorted(incline_deg, np.round(rows["incline_deg"].to_numpy(), _KEY_DECIMALS))
     j = np.searchsorted(spacing_m, np.round(rows["rung_spacing_m"].to_numpy(), _KEY_DECIMALS))
-    n_planned = rows["n_planned"].to_numpy()
+    n_planned = rows[value].to_numpy()
     total = np.zeros((len(incline_deg), len(spacing_m)))
     count = np.zeros_like(total)
     np.add.at(total, (i, j), np.minimum(n_planned, N_FULL_CYCLE))
@@ -110,6 +165,7 @@ def _grid(df: pd.DataFrame, variant: str) -> HeatmapGrid:
         n_planned=mean,
         n_seeds=int(count.max()),
         n_clipped=int((n_planned > N_FULL_CYCLE).sum()),
+        value=value,
     )
 
 
@@ -168,6 +224,7 @@ def heatmap_figure(
     difference: bool = False,
     baseline: str = "stock",
     panel_size_in: tuple[float, float] = (3.2, 2.9),
+    value: str = "n_planned",
 ) -> Figure:
     """The heatmaps as a matplotlib Figure (Agg canvas; display it in a notebook).
 
@@ -178,21 +235,26 @@ def heatmap_figure(
         difference: Add a row of panels ``variant - baseline`` (cells of primitives planned).
         baseline: The variant the differences are taken from.
         panel_size_in: Size of one panel, inches (width, height).
+        value: The count drawn: ``n_planned`` or ``physics_completed`` (primitives completed
+            in physics; a table with the physics columns).
 
     Returns:
         The figure.
 
     Raises:
-        ConfigError: Bad table, unknown variant, or ``difference`` without ``baseline`` in it.
+        ConfigError: Bad table, unknown variant, ``difference`` without ``baseline`` in it,
+            or no column ``value``.
     """
     from matplotlib import colormaps
     from matplotlib.colors import BoundaryNorm, Normalize
 
     df = validate_results(df)
     names = _check_variants(df, variants)
+    _check_value(df, value)
+    what = HEATMAP_VALUES[value]
     if difference and baseline not in variant_order(df):
         raise field_error(ConfigError, "baseline", baseline, f"one of {variant_order(df)}")
-    grids = [_grid(df, name) for name in names]
+    grids = [_grid(df, name, value) for name in names]
     n_seeds = max(g.n_seeds for g in grids)
     n_clipped = sum(g.n_clipped for g in grids)
 
@@ -216,15 +278,18 @@ def heatmap_figure(
         solved = int(np.sum(grid.n_planned == N_FULL_CYCLE))
         ladders = int(np.sum(np.isfinite(grid.n_planned)))
         # With several seeds a cell is 7 only when every seed solved it.
-        solved_by = f"solved by all {grid.n_seeds} seeds" if grid.n_seeds > 1 else "fully solved"
+        if grid.n_seeds > 1:
+            solved_by = f"{what.reached_by_all} {grid.n_seeds} seeds"
+        else:
+            solved_by = what.reached
         ax.set_title(f"{grid.variant}\n{solved}/{ladders} ladders {solved_by}", fontsize=9)
     axes[0, 0].set_ylabel("incline (deg)")
     assert mesh is not None
     cbar = fig.colorbar(mesh, ax=list(axes[0, :]), shrink=0.9, ticks=range(N_FULL_CYCLE + 1))
-    cbar.set_label("primitives planned (of 7)")
+    cbar.set_label(what.label)
 
     if difference:
-        base = _grid(df, baseline)
+        base = _grid(df, baseline, value)
         diffs = [g.n_planned - base.n_planned for g in grids]
         finite = [np.abs(d[np.isfinite(d)]) for d in diffs]
         limit = max([1.0, *(float(a.max()) for a in finite if a.size)])
@@ -252,12 +317,12 @@ def heatmap_figure(
             dbar = fig.colorbar(diff_mesh, ax=list(axes[1, :]), shrink=0.9)
             dbar.set_label(f"difference from {baseline}")
 
-    title = "Primitives planned per ladder (mount + first climbing cycle)"
+    title = what.title
     if n_seeds > 1:
         title += f", mean over {n_seeds} seeds"
     if n_clipped:
-        title += f"\nclipped at 7 in {n_clipped} runs that planned extra rungs"
-        logger.info("heatmaps: n_planned clipped at 7 in %d runs", n_clipped)
+        title += f"\nclipped at 7 in {n_clipped} runs that {what.clipped}"
+        logger.info("heatmaps: %s clipped at 7 in %d runs", value, n_clipped)
     fig.suptitle(title, fontsize=10)
     return fig
 
@@ -271,6 +336,7 @@ def plot_heatmaps(
     difference: bool = False,
     baseline: str = "stock",
     dpi: int = 120,
+    value: str = "n_planned",
 ) -> Path:
     """Draw :func:`heatmap_figure` and write it as PNG.
 
@@ -282,6 +348,7 @@ def plot_heatmaps(
         difference: Add a row of differences from ``baseline``.
         baseline: The variant the differences are taken from.
         dpi: Resolution of the PNG.
+        value: The count drawn: ``n_planned`` or ``physics_completed``.
 
     Returns:
         ``path_png`` as a Path.
@@ -289,7 +356,9 @@ def plot_heatmaps(
     Raises:
         ConfigError: See :func:`heatmap_figure`.
     """
-    fig = heatmap_figure(df, variants, annotate=annotate, difference=difference, baseline=baseline)
+    fig = heatmap_figure(
+        df, variants, annotate=annotate, difference=difference, baseline=baseline, value=value
+    )
     path = save_figure(fig, path_png, dpi)
     logger.info("wrote %s", path)
     return path

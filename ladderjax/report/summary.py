@@ -2,6 +2,11 @@
 
 "Fully solved" is the paper's: all 7 primitives of the mount and the first climbing cycle
 planned; "mounted": the first 3. Percentages are over the variant's runs (ladders x seeds).
+
+A table with the physics columns (``sweep --validate``) gets, per variant, what was planned
+beside what was completed in physics (the same counts of ``physics_completed``: primitives
+executed in sequence from the start), and a heatmap of the completed primitives; a table
+without them gives the report it always gave.
 """
 
 from __future__ import annotations
@@ -16,8 +21,12 @@ import pandas as pd
 from ladderjax.report.attribution import attribution_table, plot_attribution
 from ladderjax.report.heatmaps import plot_heatmaps
 from ladderjax.report.table import (
+    N_FULL_CYCLE,
+    N_MOUNT,
+    NO_PLAN,
     VARIANT_PARAMETERS,
     column,
+    has_physics,
     ladder_count,
     read_results,
     rows_of,
@@ -28,6 +37,7 @@ from ladderjax.report.table import (
 logger = logging.getLogger(__name__)
 
 HEATMAPS_PNG = "heatmaps.png"
+PHYSICS_HEATMAPS_PNG = "heatmaps_physics.png"
 ATTRIBUTION_PNG = "attribution.png"
 SUMMARY_MD = "summary.md"
 
@@ -43,10 +53,40 @@ SUMMARY_COLUMNS: tuple[str, ...] = (
     "mean_n_planned",
     "median_plan_time_s",
 )
+# Added to SUMMARY_COLUMNS for a table with the physics columns.
+PHYSICS_SUMMARY_COLUMNS: tuple[str, ...] = (
+    "n_validated",
+    "mean_physics_completed",
+    "n_physics_fully_solved",
+    "physics_fully_solved_pct",
+    "n_physics_mounted",
+    "physics_mounted_pct",
+    "n_physics_success",
+    "n_physics_fell",
+)
+
+
+def _physics_summary(runs: pd.DataFrame) -> dict[str, object]:
+    """The physics columns of one variant's summary row."""
+    n_runs = len(runs)
+    completed = column(runs, "physics_completed").to_numpy()
+    n_full = int((completed >= N_FULL_CYCLE).sum())
+    n_mounted = int((completed >= N_MOUNT).sum())
+    return {
+        "n_validated": int((column(runs, "physics_reason").to_numpy() != NO_PLAN).sum()),
+        "mean_physics_completed": float(completed.mean()),
+        "n_physics_fully_solved": n_full,
+        "physics_fully_solved_pct": 100.0 * n_full / n_runs,
+        "n_physics_mounted": n_mounted,
+        "physics_mounted_pct": 100.0 * n_mounted / n_runs,
+        "n_physics_success": int(column(runs, "physics_success").to_numpy().sum()),
+        "n_physics_fell": int(column(runs, "physics_fell").to_numpy().sum()),
+    }
 
 
 def _summary(df: pd.DataFrame) -> pd.DataFrame:
     """:func:`summary_table` of a validated table."""
+    physics = has_physics(df)
     rows = []
     for variant in variant_order(df):
         runs = rows_of(df, variant)
@@ -68,13 +108,16 @@ def _summary(df: pd.DataFrame) -> pd.DataFrame:
                 "median_plan_time_s": float(np.nanmedian(times_s))
                 if np.isfinite(times_s).any()
                 else float("nan"),
+                **(_physics_summary(runs) if physics else {}),
             }
         )
-    return pd.DataFrame(rows, columns=list(SUMMARY_COLUMNS))
+    columns = SUMMARY_COLUMNS + (PHYSICS_SUMMARY_COLUMNS if physics else ())
+    return pd.DataFrame(rows, columns=list(columns))
 
 
 def summary_table(df: pd.DataFrame) -> pd.DataFrame:
-    """One row per variant (table order) with the columns of :data:`SUMMARY_COLUMNS`.
+    """One row per variant (table order) with the columns of :data:`SUMMARY_COLUMNS` (and
+    :data:`PHYSICS_SUMMARY_COLUMNS` when the table has the physics columns).
 
     Args:
         df: Results table (validated here).
@@ -83,7 +126,12 @@ def summary_table(df: pd.DataFrame) -> pd.DataFrame:
         ``n_ladders`` distinct ladders, ``n_seeds`` distinct seeds, ``n_runs`` rows;
         ``n_fully_solved`` / ``n_mounted`` runs and their percentage of ``n_runs``;
         ``mean_n_planned`` (not clipped: extra rungs count); ``median_plan_time_s`` (NaN
-        times ignored).
+        times ignored). With physics: ``n_validated`` runs rolled out (a plan with nothing
+        planned is not); ``mean_physics_completed`` over every run (0 for those not
+        validated); ``n_physics_fully_solved`` / ``n_physics_mounted`` runs with at least 7 / 3
+        primitives completed in physics and their percentage of ``n_runs``;
+        ``n_physics_success`` runs whose every planned primitive completed (the plan
+        executed in full, no fall); ``n_physics_fell`` runs where the robot fell.
 
     Raises:
         ConfigError: Bad table.
@@ -111,12 +159,62 @@ def _range(values: np.ndarray, unit: str, scale: float = 1.0) -> str:
     return f"{v[0]:g}-{v[-1]:g} {unit} ({len(v)} values)"
 
 
+def _physics_markdown(summary: pd.DataFrame) -> list[str]:
+    """The section "Planned vs completed in physics" (lines, ending with a blank one)."""
+    lines = ["## Planned vs completed in physics", ""]
+    lines.append(
+        _markdown_table(
+            [
+                "variant",
+                "runs validated",
+                "mean primitives planned",
+                "mean primitives completed in physics",
+                "mounted (planned)",
+                "mounted (physics)",
+                "fully solved (planned)",
+                "fully solved (physics)",
+                "plan completed in full",
+                "fell",
+            ],
+            [
+                [
+                    r.variant,
+                    _count(r.n_validated, r.n_runs),
+                    f"{r.mean_n_planned:.2f}",
+                    f"{r.mean_physics_completed:.2f}",
+                    _count(r.n_mounted, r.n_runs),
+                    _count(r.n_physics_mounted, r.n_runs),
+                    _count(r.n_fully_solved, r.n_runs),
+                    _count(r.n_physics_fully_solved, r.n_runs),
+                    _count(r.n_physics_success, r.n_runs),
+                    _count(r.n_physics_fell, r.n_runs),
+                ]
+                for r in summary.itertuples(index=False)
+            ],
+        )
+    )
+    lines += [
+        "",
+        "Completed in physics: primitives executed in sequence from the start when the plan is "
+        "rolled out in physics (position servos and closing fingers, the run's own variant "
+        "with the physics friction, 2.0 by default, in place of its planning friction; "
+        "`ladderjax sweep --validate`), counted like those planned: mounted = the first 3 "
+        "completed, fully solved = all 7. A run with nothing planned is not rolled out and "
+        f"counts 0 ({NO_PLAN!r}). Plan completed in full: every planned primitive completed, "
+        "the whole plan simulated, no fall.",
+        "",
+    ]
+    return lines
+
+
 def summary_markdown(df: pd.DataFrame, images: bool = True, source: str = "") -> str:
-    """The report as markdown: summary, variants, heatmaps, failure attribution.
+    """The report as markdown: summary, (planned vs completed in physics,) variants, heatmaps,
+    failure attribution.
 
     Args:
         df: Results table (validated here).
-        images: Link ``heatmaps.png`` and ``attribution.png`` (beside the markdown file).
+        images: Link ``heatmaps.png`` and ``attribution.png`` (and ``heatmaps_physics.png``
+            with physics columns) beside the markdown file.
         source: Where the results came from, named in the text (e.g. the results file).
 
     Returns:
@@ -165,9 +263,11 @@ def summary_markdown(df: pd.DataFrame, images: bool = True, source: str = "") ->
         "the first 3 (placeHands, placeLFoot, placeRFoot). Counts are out of the variant's runs "
         "(ladders x seeds).",
         "",
-        "## Variants",
-        "",
     ]
+    physics = has_physics(df)
+    if physics:
+        lines += _physics_markdown(summary)
+    lines += ["## Variants", ""]
     params = df.drop_duplicates("variant")[["variant", *VARIANT_PARAMETERS]]
     lines.append(
         _markdown_table(
@@ -177,6 +277,13 @@ def summary_markdown(df: pd.DataFrame, images: bool = True, source: str = "") ->
     )
     if images:
         lines += ["", "## Primitives planned per ladder", "", f"![heatmaps]({HEATMAPS_PNG})"]
+        if physics:
+            lines += [
+                "",
+                "## Primitives completed in physics per ladder",
+                "",
+                f"![physics heatmaps]({PHYSICS_HEATMAPS_PNG})",
+            ]
     lines += ["", "## Failure attribution", ""]
     attribution = attribution_table(df, "constraint")
     if attribution.empty:
@@ -206,7 +313,9 @@ def write_report(
     baseline: str = "stock",
     annotate: bool = False,
 ) -> list[Path]:
-    """Write ``heatmaps.png``, ``attribution.png`` and ``summary.md`` into ``out_dir``.
+    """Write ``heatmaps.png``, ``attribution.png`` and ``summary.md`` into ``out_dir`` (and
+    ``heatmaps_physics.png``, primitives completed in physics, for a table with the physics
+    columns).
 
     Args:
         results: A results file (``.parquet`` / ``.csv``, see
@@ -218,7 +327,7 @@ def write_report(
         annotate: Write each heatmap cell's value in it.
 
     Returns:
-        The written paths: heatmaps, attribution, summary.
+        The written paths: heatmaps, (physics heatmaps,) attribution, summary.
 
     Raises:
         ConfigError: Bad file or table, or ``difference`` without ``baseline`` in the table.
@@ -235,8 +344,20 @@ def write_report(
     heatmaps = plot_heatmaps(
         df, out / HEATMAPS_PNG, annotate=annotate, difference=difference, baseline=baseline
     )
-    attribution = plot_attribution(df, out / ATTRIBUTION_PNG)
+    written = [heatmaps]
+    if has_physics(df):
+        written.append(
+            plot_heatmaps(
+                df,
+                out / PHYSICS_HEATMAPS_PNG,
+                annotate=annotate,
+                difference=difference,
+                baseline=baseline,
+                value="physics_completed",
+            )
+        )
+    written.append(plot_attribution(df, out / ATTRIBUTION_PNG))
     summary = out / SUMMARY_MD
     summary.write_text(summary_markdown(df, images=True, source=source))
     logger.info("wrote %s", summary)
-    return [heatmaps, attribution, summary]
+    return [*written, summary]

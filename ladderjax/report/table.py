@@ -4,6 +4,10 @@ The sweep runner writes it (parquet or CSV); the report reads it back with
 :func:`read_results`, which checks it with :func:`validate_results`. :data:`RESULT_COLUMNS` is
 the schema: each column's name, kind and meaning. Extra columns are allowed and kept.
 
+The physics columns (:data:`PHYSICS_COLUMNS`, written by ``ladderjax sweep --validate``) are
+optional as a group: a table has all of them or none, so tables of sweeps without physics
+validation (and those written before it existed) stay valid.
+
 A ladder is identified by ``(incline_deg, rung_spacing_m)``; a variant by ``variant`` (its
 parameters sit beside it on every row and must agree between its rows).
 """
@@ -63,14 +67,19 @@ class Column(NamedTuple):
         name: Column name.
         kind: ``str``, ``float`` (float64), ``int`` (int64) or ``bool``.
         doc: What it holds, with units.
+        optional: Part of an optional group (the physics columns): all or none of the group.
     """
 
     name: str
     kind: ColumnKind
     doc: str
+    optional: bool = False
 
 
-RESULT_COLUMNS: tuple[Column, ...] = (
+# ``physics_reason`` of a row whose plan has no primitive to execute (nothing was validated).
+NO_PLAN = "no plan"
+
+PLAN_COLUMNS: tuple[Column, ...] = (
     Column("variant", "str", "hardware variant name (configs/hardware.yaml)"),
     Column("leg_pitch_extra_deg", "float", "variant: hip/knee/ankle pitch range widened, deg"),
     Column("shin_thickness_delta_m", "float", "variant: shin front surface moved, m"),
@@ -93,6 +102,46 @@ RESULT_COLUMNS: tuple[Column, ...] = (
     Column("blocking_detail", "str", "its element, e.g. 'Body_RKP_shin0 / ladder_rung2'"),
     Column("plan_path", "str", "saved plan file, relative to the results folder"),
 )
+PHYSICS_COLUMNS: tuple[Column, ...] = (
+    Column(
+        "physics_completed",
+        "int",
+        "primitives completed in physics in sequence from the start (<= n_planned; 0 when "
+        "not validated)",
+        optional=True,
+    ),
+    Column(
+        "physics_success",
+        "bool",
+        "every planned primitive completed in physics, the whole plan simulated, no fall",
+        optional=True,
+    ),
+    Column(
+        "physics_reason",
+        "str",
+        f"first physics failure ('' on success, {NO_PLAN!r} when nothing was planned to run)",
+        optional=True,
+    ),
+    Column(
+        "physics_fell",
+        "bool",
+        "the torso dropped or tilted past the fall thresholds at some record",
+        optional=True,
+    ),
+    Column(
+        "physics_diverged",
+        "bool",
+        "the simulated state turned non-finite or faster than the divergence threshold",
+        optional=True,
+    ),
+    Column(
+        "physics_peak_torque_fraction",
+        "float",
+        "largest |torque| / limit over the body joints (1 = saturated); NaN when not validated",
+        optional=True,
+    ),
+)
+RESULT_COLUMNS: tuple[Column, ...] = PLAN_COLUMNS + PHYSICS_COLUMNS
 
 _NUMPY_DTYPE: dict[ColumnKind, str] = {
     "str": "str",
@@ -110,8 +159,8 @@ _ALLOWED_VALUES: dict[str, tuple[str, ...]] = {
     "blocking_stage": ("", *BLOCKING_STAGES),
     "blocking_constraint": ("", *BLOCKING_CONSTRAINTS),
 }
-# Columns that may hold NaN (a run that never reported a time).
-_NAN_ALLOWED = frozenset({"plan_time_s"})
+# Columns that may hold NaN (a run that never reported a time; a row not validated).
+_NAN_ALLOWED = frozenset({"plan_time_s", "physics_peak_torque_fraction"})
 
 
 def column(df: pd.DataFrame, name: str) -> pd.Series:
@@ -119,6 +168,11 @@ def column(df: pd.DataFrame, name: str) -> pd.Series:
     series = df[name]
     assert isinstance(series, pd.Series), name
     return series
+
+
+def has_physics(df: pd.DataFrame) -> bool:
+    """Whether ``df`` has the physics columns (a table of ``sweep --validate``)."""
+    return PHYSICS_COLUMNS[0].name in set(map(str, df.columns))
 
 
 def rows_of(df: pd.DataFrame, variant: str) -> pd.DataFrame:
@@ -197,12 +251,36 @@ def _check_values(df: pd.DataFrame, where: str) -> None:
     if duplicated.any():
         row = df.loc[duplicated, list(ROW_KEY)].iloc[0].tolist()
         raise _bad("(variant, incline_deg, rung_spacing_m, seed)", row, "one row per key", where)
+    if has_physics(df):
+        _check_physics(df, n_planned, where)
     for name in VARIANT_PARAMETERS:
         n_values = df.groupby("variant", sort=False)[name].nunique(dropna=False)
         several = n_values.to_numpy() > 1
         if several.any():
             variant = str(n_values.index[int(np.argmax(several))])
             raise _bad(name, f"several values for variant {variant!r}", "one per variant", where)
+
+
+def _check_physics(df: pd.DataFrame, n_planned: np.ndarray, where: str) -> None:
+    """Value rules of the physics columns: nothing completes that was not planned."""
+    completed = df["physics_completed"].to_numpy()
+    for wrong, allowed in (
+        (completed < 0, ">= 0"),
+        (completed > n_planned, "<= n_planned"),
+        (df["physics_success"].to_numpy() & (completed != n_planned), "n_planned on success"),
+    ):
+        if wrong.any():
+            i = int(np.argmax(wrong))
+            raise _bad(
+                "physics_completed",
+                int(completed[i]),
+                f"{allowed} (n_planned = {n_planned[i]})",
+                where,
+            )
+    peak = df["physics_peak_torque_fraction"].to_numpy()
+    negative = peak < 0  # NaN compares False: a row not validated
+    if negative.any():
+        raise _bad("physics_peak_torque_fraction", float(peak[negative][0]), ">= 0", where)
 
 
 def validate_results(df: pd.DataFrame, where: str = "") -> pd.DataFrame:
@@ -213,6 +291,8 @@ def validate_results(df: pd.DataFrame, where: str = "") -> pd.DataFrame:
     it checks that ``mounted`` and ``fully_solved`` agree with ``n_planned``, that
     ``blocking_stage`` and ``blocking_constraint`` hold known values, that each
     (variant, ladder, seed) has one row, and that a variant's parameters agree between its rows.
+    The optional physics columns are all present or all absent; when present,
+    ``0 <= physics_completed <= n_planned`` (equal on ``physics_success``).
 
     Args:
         df: The table; extra columns are kept as they are.
@@ -230,11 +310,16 @@ def validate_results(df: pd.DataFrame, where: str = "") -> pd.DataFrame:
     if len(df) == 0:
         raise _bad("(rows)", 0, "at least one row", where)
     present = set(map(str, df.columns))
-    for col in RESULT_COLUMNS:
+    physics = [c.name for c in PHYSICS_COLUMNS if c.name in present]
+    columns = PLAN_COLUMNS + (PHYSICS_COLUMNS if physics else ())
+    for col in columns:
         if col.name not in present:
-            raise _bad(col.name, "<missing>", f"{_KIND_DOC[col.kind]}: {col.doc}", where)
+            together = (
+                f" (the physics columns come together; found {physics[0]})" if col.optional else ""
+            )
+            raise _bad(col.name, "<missing>", f"{_KIND_DOC[col.kind]}: {col.doc}{together}", where)
     out = df.reset_index(drop=True)
-    for col in RESULT_COLUMNS:
+    for col in columns:
         out[col.name] = _coerce(column(out, col.name), col, where)
     _check_values(out, where)
     return out

@@ -1,7 +1,8 @@
 """Sweeps: plan every (hardware variant, ladder, seed) of a grid into a results table.
 
 ``ladderjax sweep`` runs :func:`run_sweep` on a :class:`SweepSpec` from
-:func:`load_sweep`; ``ladderjax report`` reads the table it writes.
+:func:`load_sweep` (with ``--validate``, a :class:`SweepPhysics` in it rolls every plan out in
+physics); ``ladderjax report`` reads the table it writes.
 """
 
 from .grid import PAPER_VARIANTS as PAPER_VARIANTS
@@ -11,6 +12,8 @@ from .grid import load_sweep as load_sweep
 from .grid import split_chunks as split_chunks
 from .grid import sweep_inputs as sweep_inputs
 from .grid import sweep_problems as sweep_problems
+from .physics import SweepPhysics as SweepPhysics
+from .physics import validate_chunk as validate_chunk
 from .progress import ProgressBar as ProgressBar
 from .progress import SweepProgress as SweepProgress
 from .rows import result_row as result_row

@@ -5,7 +5,8 @@ before anything runs. :func:`sweep_problems` lists its problems seed-major (ever
 seed 0 first, so a partial sweep covers the whole grid once early), then variant, then ladder;
 :func:`split_chunks` cuts that list into chunks that the planner runs together (one seed each,
 since one ``plan_all`` call takes one seed). :func:`sweep_inputs` is the record of the inputs
-that a resumed sweep must match.
+that a resumed sweep must match. A spec with ``physics`` also validates every plan in physics
+(``ladderjax sweep --validate``, :mod:`ladderjax.sweep.physics`).
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ from ladderjax.ladder.spec import LadderSpec
 from ladderjax.planner.descent import PlannerSettings
 from ladderjax.planner.primitives import sequence
 from ladderjax.planner.run import Mode, check_reachable
+from ladderjax.sweep.physics import SweepPhysics, physics_inputs
 from ladderjax.variants.hardware import HardwareVariant
 
 # The paper's hardware variants (configs/hardware.yaml): the default sweep runs these four.
@@ -65,6 +67,8 @@ class SweepSpec:
         seeds: Planner seeds (distinct, >= 0); every (variant, ladder) is planned once per seed.
         settings: Planner settings; its ``seed`` is replaced by each of ``seeds``.
         mode: Planner mode, ``"batched"`` or ``"sequential"``.
+        physics: Validate every plan in physics with these settings and add the physics
+            columns to its row; ``None``: plan only.
 
     Raises:
         ConfigError: An empty or repeating field, a bad planner setting, or more climbing
@@ -76,6 +80,7 @@ class SweepSpec:
     seeds: tuple[int, ...]
     settings: PlannerSettings = field(default_factory=PlannerSettings)
     mode: Mode = "batched"
+    physics: SweepPhysics | None = None
 
     def __post_init__(self) -> None:
         if not self.ladders or len(set(self.ladders)) != len(self.ladders):
@@ -90,6 +95,8 @@ class SweepSpec:
         check_settings(self.settings)
         if self.mode not in ("batched", "sequential"):
             raise _bad("mode", self.mode, "'batched' or 'sequential'")
+        if self.physics is not None and not isinstance(self.physics, SweepPhysics):
+            raise _bad("physics", type(self.physics).__name__, "a SweepPhysics or None")
         steps = sequence(self.settings.rungs)
         for ladder in self.ladders:
             try:
@@ -159,6 +166,7 @@ def load_sweep(
     seeds: Sequence[int],
     settings: PlannerSettings,
     mode: Mode = "batched",
+    physics: SweepPhysics | None = None,
 ) -> SweepSpec:
     """Load the hardware variants and the ladder grid, pick variants, check everything.
 
@@ -169,6 +177,7 @@ def load_sweep(
         seeds: Planner seeds.
         settings: Planner settings (``seed`` is ignored).
         mode: Planner mode.
+        physics: Validate the plans in physics (``None``: plan only).
 
     Returns:
         The checked spec.
@@ -183,7 +192,7 @@ def load_sweep(
     except ConfigError as e:
         raise ConfigError(f"{os.fspath(variants_path)}: {e}") from None
     grid = load_grid(ladders_path)
-    return SweepSpec(grid.ladders(), tuple(variants), tuple(seeds), settings, mode)
+    return SweepSpec(grid.ladders(), tuple(variants), tuple(seeds), settings, mode, physics)
 
 
 def _json(value: Any) -> Any:
@@ -193,7 +202,9 @@ def _json(value: Any) -> Any:
 def sweep_inputs(spec: SweepSpec) -> dict[str, Any]:
     """The inputs that define a sweep's rows, as plain JSON values (a resume must match them).
 
-    Execution choices (chunk size, device, samples per compiled call) are not inputs.
+    Execution choices (chunk size, device, samples per compiled call, physics threads) are not
+    inputs. ``validate`` and ``physics`` (backend and settings) are: a table's physics columns
+    come from them.
     """
     settings = dataclasses.asdict(spec.settings)
     del settings["seed"]  # each chunk runs one of ``seeds``
@@ -204,6 +215,7 @@ def sweep_inputs(spec: SweepSpec) -> dict[str, Any]:
             "seeds": list(spec.seeds),
             "settings": settings,
             "mode": spec.mode,
+            **physics_inputs(spec.physics),
         }
     )
 

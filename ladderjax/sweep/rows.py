@@ -5,6 +5,9 @@ word (the planner writes e.g. ``"path (swing)"``; the table allows lift/destinat
 and its ``blocking`` text ``"<constraint>: <element>"`` split into constraint and detail. Text the
 schema has no constraint for (``"time limit"`` of a cutoff, ``"none evaluated"``) goes to
 ``blocking_detail`` with an empty constraint, so nothing the planner said is lost.
+
+The physics columns (``sweep --validate``) come from the plan's :class:`Outcome` in physics;
+a plan with nothing planned is not run, and its columns say so (:data:`NO_PLAN`).
 """
 
 from __future__ import annotations
@@ -12,8 +15,9 @@ from __future__ import annotations
 from typing import Any
 
 from ladderjax.ladder.spec import LadderSpec
+from ladderjax.physics.outcome import Outcome
 from ladderjax.planner.plan import Plan, PrimitiveStatus
-from ladderjax.report.table import BLOCKING_CONSTRAINTS, BLOCKING_STAGES
+from ladderjax.report.table import BLOCKING_CONSTRAINTS, BLOCKING_STAGES, NO_PLAN
 from ladderjax.variants.hardware import HardwareVariant
 
 
@@ -80,4 +84,36 @@ def result_row(
         "attempts": int(plan.attempts),
         **blocking_columns(first_not_planned(plan)),
         "plan_path": plan_path,
+    }
+
+
+def physics_columns(outcome: Outcome | None) -> dict[str, Any]:
+    """The physics columns of a row (``PHYSICS_COLUMNS``) from its plan's outcome in physics.
+
+    Args:
+        outcome: The outcome of the row's plan (:func:`ladderjax.physics.validate_plan`), or
+            ``None`` when the plan had no primitive to execute (not validated).
+
+    Returns:
+        ``physics_completed`` (primitives completed in sequence), ``physics_success``,
+        ``physics_reason`` (the first failure, ``''`` on success, :data:`NO_PLAN` when not
+        validated), ``physics_fell``, ``physics_diverged`` and
+        ``physics_peak_torque_fraction`` (|torque| / limit; NaN when not validated).
+    """
+    if outcome is None:
+        return {
+            "physics_completed": 0,
+            "physics_success": False,
+            "physics_reason": NO_PLAN,
+            "physics_fell": False,
+            "physics_diverged": False,
+            "physics_peak_torque_fraction": float("nan"),
+        }
+    return {
+        "physics_completed": int(outcome.primitives_completed),
+        "physics_success": bool(outcome.success),
+        "physics_reason": str(outcome.reason),
+        "physics_fell": bool(outcome.fell),
+        "physics_diverged": bool(outcome.diverged),
+        "physics_peak_torque_fraction": float(outcome.peak_torque_fraction),
     }

@@ -4,7 +4,9 @@
 run), chunk by chunk: each chunk's plans are saved, then its rows committed in one atomic file
 (:mod:`ladderjax.sweep.store`), so a killed sweep resumes where it stopped with no row lost or
 duplicated. An out-of-memory error from XLA (``RESOURCE_EXHAUSTED``) halves the chunk and the
-chunk is tried again.
+chunk is tried again. With ``spec.physics`` (``sweep --validate``) each chunk's plans are also
+rolled out in physics (:mod:`ladderjax.sweep.physics`) and their rows get the physics columns
+before the chunk is committed.
 
 :class:`GridPlanner` plans the chunks. It builds one planner :class:`~ladderjax.planner.run.Setup`
 for the whole (variant x ladder) grid, on first use, and plans each chunk on the subset of its
@@ -34,8 +36,9 @@ from ladderjax.sweep.grid import (
     sweep_inputs,
     sweep_problems,
 )
+from ladderjax.sweep.physics import validate_chunk
 from ladderjax.sweep.progress import SweepProgress
-from ladderjax.sweep.rows import result_row
+from ladderjax.sweep.rows import physics_columns, result_row
 from ladderjax.sweep.store import (
     RowKey,
     assemble_results,
@@ -140,15 +143,35 @@ def table_order(spec: SweepSpec) -> list[RowKey]:
 
 
 def _commit_chunk(
-    spec: SweepSpec, out: Path, chunk: Sequence[SweepProblem], plans: Sequence[Plan]
-) -> Path:
+    spec: SweepSpec,
+    out: Path,
+    chunk: Sequence[SweepProblem],
+    plans: Sequence[Plan],
+    physics_threads: int = 1,
+) -> tuple[Path, str]:
+    """Save the chunk's plans, validate them in physics (``spec.physics``), commit the rows.
+
+    Returns:
+        The chunk file and a note of the physics outcomes (empty without validation).
+    """
     rows = []
     for p, plan in zip(chunk, plans, strict=True):
         variant, ladder = spec.variants[p.variant_index], spec.ladders[p.ladder_index]
         rel = plan_relpath(variant.name, p.ladder_index, ladder, p.seed)
         save_plan(plan, (out / rel).with_suffix(""))  # writes .npz and .json
         rows.append(result_row(plan, variant, ladder, p.seed, rel))
-    return write_chunk(out, rows)
+    note = ""
+    if spec.physics is not None:
+        t0 = time.perf_counter()
+        outcomes = validate_chunk(plans, spec.physics, physics_threads)
+        rows = [row | physics_columns(o) for row, o in zip(rows, outcomes, strict=True)]
+        run = [o for o in outcomes if o is not None]
+        n_ok = sum(o.success for o in run)
+        note = (
+            f"; physics: {n_ok}/{len(run)} plans completed in full "
+            f"({spec.physics.backend}, {time.perf_counter() - t0:.1f} s)"
+        )
+    return write_chunk(out, rows), note
 
 
 def run_sweep(
@@ -160,6 +183,7 @@ def run_sweep(
     record: Mapping[str, Any] | None = None,
     progress: Callable[[SweepProgress], None] | None = None,
     planner: PlanChunk | None = None,
+    physics_threads: int = 1,
 ) -> SweepResult:
     """Plan every problem of ``spec`` into the results folder ``out``.
 
@@ -172,6 +196,7 @@ def run_sweep(
         record: More to write into the resolved config (input files, execution choices).
         progress: Called after each chunk (and once at the start).
         planner: Plans a chunk (default: a :class:`GridPlanner` of ``spec``).
+        physics_threads: Threads of the MuJoCo C rollout pool (with ``spec.physics``).
 
     Returns:
         Where the table went and what was done.
@@ -182,9 +207,14 @@ def run_sweep(
     """
     t0 = time.perf_counter()
     out = Path(out)
-    if isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or chunk_size < 1:
-        raise ConfigError(f"chunk = {chunk_size!r} is not allowed; expected an integer >= 1")
-    record = {"execution": {"chunk": chunk_size, "batch": batch}} if record is None else record
+    for name, value in (("chunk", chunk_size), ("physics_threads", physics_threads)):
+        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+            raise ConfigError(f"{name} = {value!r} is not allowed; expected an integer >= 1")
+    if record is None:
+        execution: dict[str, Any] = {"chunk": chunk_size, "batch": batch}
+        if spec.physics is not None:
+            execution["physics_threads"] = physics_threads
+        record = {"execution": execution}
     prepare_dir(out, sweep_inputs(spec), record, resume)
     problems = sweep_problems(spec)
     done = done_keys(out)
@@ -221,11 +251,11 @@ def run_sweep(
             queue = split_chunks([*chunk, *(p for c in queue for p in c)], size)
             report(f"out of memory: chunk size now {size}")
             continue
-        path = _commit_chunk(spec, out, chunk, plans)
+        path, note = _commit_chunk(spec, out, chunk, plans, physics_threads)
         finished = {p.index for p in chunk}
         todo = [p for p in todo if p.index not in finished]
         n_full = sum(plan.fully_solved for plan in plans)
-        last = f"{path.name}: {len(chunk)} planned, {n_full} fully solved"
+        last = f"{path.name}: {len(chunk)} planned, {n_full} fully solved{note}"
         log.info(last)
         report(last)
     parquet, csv = assemble_results(out, table_order(spec))

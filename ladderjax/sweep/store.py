@@ -27,8 +27,15 @@ import pandas as pd
 from ladderjax.errors import ConfigError
 from ladderjax.ladder.spec import LadderSpec
 from ladderjax.provenance import write_resolved
-from ladderjax.report.table import RESULT_COLUMNS, ROW_KEY, validate_results, write_results
+from ladderjax.report.table import (
+    PHYSICS_COLUMNS,
+    PLAN_COLUMNS,
+    ROW_KEY,
+    validate_results,
+    write_results,
+)
 from ladderjax.sweep.grid import first_difference
+from ladderjax.sweep.physics import physics_inputs
 
 RESOLVED_JSON = "resolved_config.json"
 CHUNKS_DIR = "chunks"
@@ -92,7 +99,7 @@ def prepare_dir(out: Path, inputs: Mapping[str, Any], record: Mapping[str, Any],
     Raises:
         ConfigError: ``out`` is a file; not empty without ``resume``; with ``resume``, holds no
             sweep, an unreadable config or other inputs (the message names the first field that
-            differs).
+            differs; ``inputs.validate`` first).
     """
     if out.exists() and not out.is_dir():
         raise _error(out, "--out is a file; expected a folder")
@@ -125,13 +132,25 @@ def _check_same_inputs(resolved: Path, inputs: Mapping[str, Any]) -> None:
         raise ConfigError(f"{resolved}: not a readable sweep config ({type(e).__name__})") from None
     if command != COMMAND:
         raise ConfigError(f"{resolved}: command = {command!r}, not a sweep; use a new --out")
-    diff = first_difference(old, json.loads(json.dumps(dict(inputs))))
+    if isinstance(old, dict):
+        # A sweep recorded before physics validation existed ran without it.
+        old = {**physics_inputs(None), **old}
+    new = json.loads(json.dumps(dict(inputs)))
+    # --validate first: a change of it is named as such, not as the physics settings it brings.
+    diff = first_difference(_only(old, "validate"), _only(new, "validate"))
+    diff = diff or first_difference(old, new)
     if diff is not None:
         path, was, now = diff
         raise ConfigError(
             f"{resolved}: --resume with other inputs: {path} = {now!r} now, {was!r} on disk; "
-            "resume with the same grid, variants, seeds and planner settings, or use a new --out"
+            "resume with the same grid, variants, seeds, planner settings and --validate "
+            "(physics backend and settings), or use a new --out"
         )
+
+
+def _only(inputs: Any, key: str) -> Any:
+    """``{key: inputs[key]}`` of a dict that has ``key``; anything else as it is."""
+    return {key: inputs[key]} if isinstance(inputs, dict) and key in inputs else inputs
 
 
 def _remove_temporary(out: Path) -> None:
@@ -156,7 +175,9 @@ def write_chunk(out: Path, rows: Sequence[Mapping[str, Any]]) -> Path:
     Raises:
         ConfigError: The rows do not fit the results schema.
     """
-    table = validate_results(pd.DataFrame(list(rows), columns=[c.name for c in RESULT_COLUMNS]))
+    physics = bool(rows) and PHYSICS_COLUMNS[0].name in rows[0]
+    columns = PLAN_COLUMNS + (PHYSICS_COLUMNS if physics else ())
+    table = validate_results(pd.DataFrame(list(rows), columns=[c.name for c in columns]))
     files = _chunk_files(out)
     number = files[-1][0] + 1 if files else 0
     path = out / CHUNKS_DIR / f"chunk-{number:05d}.parquet"
