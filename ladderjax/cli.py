@@ -126,7 +126,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 
 
 def _cmd_validate(args: argparse.Namespace) -> int:
-    from ladderjax.physics import PhysicsSettings, validate_plan
+    from ladderjax.physics import PhysicsSettings, rollout_plans
     from ladderjax.planner.plan import load_plan
 
     path = Path(args.plan)
@@ -134,9 +134,14 @@ def _cmd_validate(args: argparse.Namespace) -> int:
         path = path / "plan.json"
     if not path.exists():
         raise field_error(ConfigError, "PLAN", str(args.plan), "a plan .json or its folder")
+    if args.rrd_stride < 1:
+        raise field_error(ConfigError, "--rrd-stride", args.rrd_stride, "an integer >= 1")
     plan = load_plan(path)
     settings = PhysicsSettings(friction=args.friction)
-    out = validate_plan(plan, settings=settings, backend=args.backend, threads=args.threads)
+    # validate_plan's own steps, keeping the rollout for the recording.
+    rows = rollout_plans([plan], None, settings, backend=args.backend, threads=args.threads)
+    rollout = rows[0][0]
+    out = rollout.measure(settings)
     verdict = "completed" if out.success else f"failed: {out.reason}"
     print(
         f"{out.variant}: {out.primitives_completed}/{out.n_primitives} planned primitives "
@@ -148,6 +153,10 @@ def _cmd_validate(args: argparse.Namespace) -> int:
         state = "ok" if p.completed else p.reason
         print(f"  {p.name:<11} cycle {p.cycle}  {state}  reach [{reach}]  slip [{slip}]")
     print(f"  peak |torque| / limit {out.peak_torque_fraction:.2f}; fell {out.fell}")
+    if args.rrd is not None:
+        from ladderjax.viz import record_rollout
+
+        print(f"wrote {record_rollout(rollout, args.rrd, stride=args.rrd_stride, outcome=out)}")
     return 0 if out.success else 1
 
 
@@ -330,6 +339,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--backend", choices=["mujoco", "mjx"], default="mujoco")
     p.add_argument("--friction", type=float, default=2.0, help="friction of every contact")
     p.add_argument("--threads", type=int, default=1, help="MuJoCo C rollout threads")
+    p.add_argument("--rrd", type=Path, default=None, help="also write a rerun recording here")
+    p.add_argument("--rrd-stride", type=int, default=1, help="record every n-th rollout state")
     p.set_defaults(func=_cmd_validate)
     p = sub.add_parser("report", help="heatmaps, failure attribution and summary.md of a sweep")
     p.add_argument(

@@ -1,4 +1,5 @@
-"""Visualisation: offline rerun recordings (``.rrd``) of plans and configuration sequences."""
+"""Visualisation: offline rerun recordings (``.rrd``) of plans, configuration sequences and
+physics rollouts."""
 
 from .geoms import Frames as Frames
 from .geoms import forward_frames as forward_frames
@@ -18,3 +19,12 @@ from .rerun_plan import record_configs as record_configs
 from .rerun_plan import record_plan as record_plan
 from .rerun_plan import support_polygon as support_polygon
 from .rerun_plan import time_columns as time_columns
+from .rerun_rollout import Contacts as Contacts
+from .rerun_rollout import Phase as Phase
+from .rerun_rollout import finite_records as finite_records
+from .rerun_rollout import hold_points as hold_points
+from .rerun_rollout import outcome_text as outcome_text
+from .rerun_rollout import phases as phases
+from .rerun_rollout import plan_phases as plan_phases
+from .rerun_rollout import record_rollout as record_rollout
+from .rerun_rollout import robot_contacts as robot_contacts
