@@ -283,9 +283,10 @@ def _com_shifts(
     frac: np.ndarray,
     rng: np.random.Generator,
 ) -> np.ndarray:
-    """(n, 2) CoM target shifts of the destination samples, toward the feet that must carry
-    the robot next (``loaded[j]``: sample j's holds that stay loaded when the next primitive
-    lifts its limbs; every held point where no foot is among them). Sample j moves the IK's
+    """(n, 2) CoM target shifts of a sampling step's samples (destination or waypoint),
+    toward the feet that must carry the robot next (``loaded[j]``: sample j's holds that stay
+    loaded when the next primitive lifts its limbs; every held point where no foot is among
+    them). Sample j moves the IK's
     CoM target ``frac[j]`` of the way across (lateral) and a random part of that fore and aft:
     on 71 deg / 0.22 m the left foot on rung 0 and the right one on the ground keep the hips
     ~0.2 m behind the left foot (the left knee meets rung 1 further forward), and balancing on
@@ -370,16 +371,15 @@ def _primitive(
     s_new = [stance_of(support | h) for h in new_holds]
     s_land = [stance_of(support | {k: touching(v) for k, v in h.items()}) for h in new_holds]
     also: list[list[Stance]] = [s_land]
-    if i_step + 1 < len(problem.steps):
+    nxt = problem.steps[i_step + 1].primitive.limbs if i_step + 1 < len(problem.steps) else ()
+    if nxt:
         # The next primitive lifts its limbs from here: balance without them too.
-        nxt = problem.steps[i_step + 1].primitive.limbs
         also.append(
             [
                 stance_of({k: touching(v) if k in nxt else v for k, v in (support | h).items()})
                 for h in new_holds
             ]
         )
-    nxt = problem.steps[i_step + 1].primitive.limbs if i_step + 1 < len(problem.steps) else ()
     loaded: list[dict[Limb, Hold]] = [
         {k: v for k, v in (support | h).items() if k not in nxt} for h in new_holds
     ]
