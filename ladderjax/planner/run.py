@@ -10,8 +10,9 @@ import multiprocessing
 import os
 import time
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Literal
 
 import mujoco
@@ -23,6 +24,7 @@ from ladderjax.feasibility.holds import Limb, sole_poses
 from ladderjax.feasibility.pairs import subtree_bodies
 from ladderjax.ladder.geometry import rung_points
 from ladderjax.ladder.spec import LadderSpec
+from ladderjax.planner import seed_cache
 from ladderjax.planner.descent import (
     PlannerSettings,
     Problem,
@@ -182,13 +184,16 @@ def build_setup(
     batch: int = 64,
     check_settings: CheckSettings | None = None,
     seed_workers: int | None = None,
+    cache_dir: Path | Literal["default"] | None = "default",
 ) -> Setup:
     """Compile and stack the (variant, ladder) scenes, compute the mink seeds per ladder (and
     per leg geometry of the variants).
 
     Problems are variant-major (``v * len(ladders) + l``), as :func:`compile_grid` stacks them.
     The seed sets are computed in ``seed_workers`` processes (default: one per CPU core) when
-    there are at least ``PARALLEL_SEEDS_MIN`` of them.
+    there are at least ``PARALLEL_SEEDS_MIN`` of them, and kept in the seed cache
+    ``cache_dir`` (:mod:`ladderjax.planner.seed_cache`; ``"default"``: its default folder,
+    ``None``: no cache), from which later setups of the same code take them.
     """
     t0 = time.perf_counter()
     grid = compile_grid(ladders, variants)
@@ -204,20 +209,35 @@ def build_setup(
     # get their own, since the legs' clearance to the rungs decides the foot holds' poses.
     keys = sorted({(li, leg_geometry(v)) for v in variants for li in range(len(ladders))})
     jobs = [(ladders[li], legs, settings.rungs) for li, legs in keys]
-    workers = min(len(jobs), os.cpu_count() or 1) if seed_workers is None else seed_workers
-    if workers > 1 and len(jobs) >= PARALLEL_SEEDS_MIN:
-        # Separate processes (spawned: the parent may hold JAX's threads), one seed set each.
+    folder = seed_cache.default_dir() if cache_dir == "default" else cache_dir
+    entries = [seed_cache.entry_key(*job) for job in jobs]
+    results: list[tuple | None] = [seed_cache.load(folder, e) for e in entries]
+    todo = [i for i, r in enumerate(results) if r is None]
+    if folder is not None:
+        log.info("seeds: %d of %d from the cache in %s", len(jobs) - len(todo), len(jobs), folder)
+    workers = min(len(todo), os.cpu_count() or 1) if seed_workers is None else seed_workers
+    if workers > 1 and len(todo) >= PARALLEL_SEEDS_MIN:
+        # Separate processes (spawned: the parent may hold JAX's threads), one seed set each;
+        # each is cached as it finishes, so a killed setup keeps what it finished.
         ctx = multiprocessing.get_context("spawn")
         with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
-            results = list(pool.map(_seed_job, jobs))
+            futures = {pool.submit(_seed_job, jobs[i]): i for i in todo}
+            for future in as_completed(futures):
+                i = futures[future]
+                results[i] = future.result()
+                seed_cache.store(folder, entries[i], results[i])
     else:
-        results = [_seed_job(job) for job in jobs]
+        for i in todo:
+            results[i] = _seed_job(jobs[i])
+            seed_cache.store(folder, entries[i], results[i])
     cache = dict(zip(keys, results, strict=True))
     problems = []
     for v, variant in enumerate(variants):
         for li, ladder in enumerate(ladders):
             lane = v * len(ladders) + li
-            start, holds, seeds, q_stand = cache[(li, leg_geometry(variant))]
+            entry = cache[(li, leg_geometry(variant))]
+            assert entry is not None  # every job was loaded or computed above
+            start, holds, seeds, q_stand = entry
             problems.append(
                 Problem(
                     ladder, variant, lane, grid.models[lane], steps, holds, start, seeds, q_stand

@@ -1,0 +1,126 @@
+"""The seed cache: keys that change with everything a seed set depends on, atomic entries,
+and setups that compute only the seed sets the cache lacks (and keep each as it finishes)."""
+
+from __future__ import annotations
+
+import pickle
+
+import pytest
+
+from ladderjax.ladder.spec import LadderSpec
+from ladderjax.planner import run, seed_cache
+from ladderjax.planner.descent import PlannerSettings
+from ladderjax.planner.run import build_setup, leg_geometry
+from ladderjax.variants.hardware import HardwareVariant
+
+LADDERS = (LadderSpec(incline_deg=75.0), LadderSpec(incline_deg=80.0, rung_spacing_m=0.3))
+STOCK = HardwareVariant()
+LEGS = HardwareVariant(name="legs", leg_pitch_extra_deg=10.0)
+FINGERS = HardwareVariant(name="fingers", finger_torque_nm=4.0)
+SETTINGS = PlannerSettings(n_samples=4, rungs=0, seed=0)
+
+
+def test_keys_follow_every_input_and_the_code(monkeypatch) -> None:
+    key = seed_cache.entry_key(LADDERS[0], (0.0, 0.0), 1)
+    assert key == seed_cache.entry_key(LadderSpec(incline_deg=75.0), (0.0, 0.0), 1)
+    others = {
+        seed_cache.entry_key(LADDERS[1], (0.0, 0.0), 1),
+        seed_cache.entry_key(LadderSpec(incline_deg=75.0, rung_spacing_m=0.26), (0.0, 0.0), 1),
+        seed_cache.entry_key(LADDERS[0], (10.0, 0.0), 1),
+        seed_cache.entry_key(LADDERS[0], (0.0, -0.015), 1),
+        seed_cache.entry_key(LADDERS[0], (0.0, 0.0), 0),
+    }
+    assert key not in others and len(others) == 5
+    monkeypatch.setattr(seed_cache, "code_fingerprint", lambda: "edited code")
+    assert seed_cache.entry_key(LADDERS[0], (0.0, 0.0), 1) != key
+
+
+def test_fingerprint_changes_with_a_source_file(tmp_path, monkeypatch) -> None:
+    pkg = tmp_path / "pkg"
+    pkg.mkdir()
+    (pkg / "a.py").write_text("x = 1\n")
+    monkeypatch.setattr(seed_cache, "PACKAGE_DIR", pkg)
+    seed_cache.code_fingerprint.cache_clear()
+    try:
+        first = seed_cache.code_fingerprint()
+        (pkg / "a.py").write_text("x = 2\n")
+        seed_cache.code_fingerprint.cache_clear()
+        assert seed_cache.code_fingerprint() != first
+    finally:
+        seed_cache.code_fingerprint.cache_clear()
+
+
+def test_folder_from_the_environment(tmp_path, monkeypatch) -> None:
+    monkeypatch.setenv(seed_cache.ENV_VAR, str(tmp_path / "seeds"))
+    assert seed_cache.default_dir() == tmp_path / "seeds"
+    monkeypatch.setenv(seed_cache.ENV_VAR, "off")
+    assert seed_cache.default_dir() is None
+    monkeypatch.delenv(seed_cache.ENV_VAR)
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "xdg"))
+    assert seed_cache.default_dir() == tmp_path / "xdg" / "ladderjax" / "seeds"
+
+
+def test_entries_round_trip_and_bad_entries_are_misses(tmp_path) -> None:
+    value = ({"left_foot": 1}, (2, 3), [4.0], "q")
+    assert seed_cache.load(tmp_path, "k") is None
+    seed_cache.store(tmp_path, "k", value)
+    assert seed_cache.load(tmp_path, "k") == value
+    assert [p.name for p in tmp_path.iterdir()] == ["k.pkl"]  # no temporary left behind
+    (tmp_path / "k.pkl").write_bytes(pickle.dumps(value)[:10])  # truncated
+    assert seed_cache.load(tmp_path, "k") is None
+    # No cache, or one that cannot be written: nothing stored, no error.
+    seed_cache.store(None, "k", value)
+    (tmp_path / "file").write_text("")
+    seed_cache.store(tmp_path / "file", "k", value)
+    assert seed_cache.load(tmp_path / "file", "k") is None
+
+
+class _FakeSeeds:
+    """Stands in for ``run._seed_job``: records its jobs, fails on a chosen call."""
+
+    def __init__(self, fail_at: int | None = None) -> None:
+        self.jobs: list[tuple] = []
+        self.fail_at = fail_at
+
+    def __call__(self, job):
+        if self.fail_at is not None and len(self.jobs) == self.fail_at:
+            raise RuntimeError("killed")
+        self.jobs.append(job)
+        ladder, legs, rungs = job
+        return ({"ladder": ladder.incline_deg}, (legs,), [rungs], f"q {ladder.label} {legs}")
+
+
+def _setup(folder, variants=(STOCK, LEGS, FINGERS)):
+    return build_setup(LADDERS, variants, SETTINGS, batch=4, seed_workers=1, cache_dir=folder)
+
+
+def test_setups_compute_only_what_the_cache_lacks(tmp_path, monkeypatch) -> None:
+    # Stock and fingers share the stock leg geometry: 2 ladders x 2 geometries = 4 seed sets.
+    killed = _FakeSeeds(fail_at=3)
+    monkeypatch.setattr(run, "_seed_job", killed)
+    with pytest.raises(RuntimeError, match="killed"):
+        _setup(tmp_path)
+    assert len(list(tmp_path.glob("*.pkl"))) == 3  # each kept as it finished
+
+    rest = _FakeSeeds()
+    monkeypatch.setattr(run, "_seed_job", rest)
+    setup = _setup(tmp_path)
+    assert len(rest.jobs) == 1 and len(list(tmp_path.glob("*.pkl"))) == 4
+    for p in setup.problems:
+        assert p.q_start == f"q {p.ladder.label} {leg_geometry(p.variant)}"
+
+    none = _FakeSeeds(fail_at=0)
+    monkeypatch.setattr(run, "_seed_job", none)
+    again = _setup(tmp_path)
+    assert [p.q_start for p in again.problems] == [p.q_start for p in setup.problems]
+
+    # A new leg geometry computes its own seed sets only; no cache computes every one.
+    knees = HardwareVariant(name="knees", shin_thickness_delta_m=-0.015)
+    more = _FakeSeeds()
+    monkeypatch.setattr(run, "_seed_job", more)
+    _setup(tmp_path, (STOCK, knees))
+    assert sorted(job[1] for job in more.jobs) == [(0.0, -0.015)] * 2
+    fresh = _FakeSeeds()
+    monkeypatch.setattr(run, "_seed_job", fresh)
+    _setup(None, (STOCK, knees))
+    assert len(fresh.jobs) == 4
