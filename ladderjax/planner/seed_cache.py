@@ -8,7 +8,9 @@ minutes on them before planning starts, and a resumed or repeated sweep would sp
 
 An entry's key hashes everything its value depends on: the ladder's spec, the leg geometry,
 the rungs to climb, the package's source files and robot facts (any code change starts a fresh
-cache; stale seeds are never reused), and the versions of mujoco, mink and numpy. Entries are
+cache; stale seeds are never reused), and the versions of the libraries that compute seeds
+(mujoco, mink, qpsolvers, daqp; numpy's build changes them at rounding level only, so machines
+with other numpy builds share entries). Entries are
 pickles written atomically (temporary file + rename), so concurrent writers of one key and a
 process killed mid-write leave either a whole entry or none; an entry that fails to load is
 recomputed.
@@ -59,7 +61,7 @@ def _version(package: str) -> str:
 def code_fingerprint() -> str:
     """Hash of the package's sources and data files and of the libraries seeds come from."""
     h = hashlib.sha256(f"format {FORMAT}\n".encode())
-    for name in ("mujoco", "mink", "numpy"):
+    for name in ("mujoco", "mink", "qpsolvers", "daqp"):
         h.update(f"{name} {_version(name)}\n".encode())
     files = sorted(
         p for p in PACKAGE_DIR.rglob("*") if p.suffix in (".py", ".yaml") and p.is_file()
