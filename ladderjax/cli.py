@@ -232,10 +232,23 @@ def _check_flags(args: argparse.Namespace) -> None:
             raise field_error(ConfigError, flag, value, "it only with --validate")
     if args.physics_threads is not None and args.physics_threads < 1:
         raise field_error(ConfigError, "--physics-threads", args.physics_threads, "an integer >= 1")
+    for flag, value in (
+        ("--address", args.address),
+        ("--task-cpus", args.task_cpus),
+        ("--task-gpus", args.task_gpus),
+    ):
+        if value is not None and args.backend != "ray":
+            raise field_error(ConfigError, flag, value, "it only with --backend ray")
+    for flag, value in (("--task-cpus", args.task_cpus), ("--task-gpus", args.task_gpus)):
+        if value is not None and not value >= 0:
+            raise field_error(ConfigError, flag, value, "a number >= 0")
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
+    from ladderjax.sweep.devices import parse_devices, select_devices
+
     _check_flags(args)
+    devices_choice = parse_devices(args.devices)
     _configure_jax(args.device)
     from ladderjax.physics import PhysicsSettings
     from ladderjax.planner.descent import PlannerSettings
@@ -254,7 +267,22 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     )
     physics = None
     threads = 1
-    execution = {"chunk": args.chunk, "batch": args.batch, "device": args.device}
+    execution = {
+        "chunk": args.chunk,
+        "batch": args.batch,
+        "device": args.device,
+        "backend": args.backend,
+        "devices": devices_choice,
+    }
+    devices = None
+    if args.backend == "local":
+        devices = select_devices(devices_choice)
+        execution["devices"] = len(devices)
+    else:
+        from ladderjax.sweep.ray_backend import import_ray
+
+        import_ray()  # a missing Ray is one line, before anything is loaded
+        execution["address"] = args.address
     if args.validate:
         physics = SweepPhysics(PhysicsSettings(), args.physics_backend or "mujoco")
         threads = args.physics_threads or _cpu_count()
@@ -263,22 +291,39 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         variants_file, args.ladders, names, range(args.seeds), settings, physics=physics
     )
     record = {"variants_file": variants_file, "ladders_file": args.ladders, "execution": execution}
+    where = (
+        f"{len(devices)} {devices[0].platform} device(s)"
+        if devices is not None
+        else f"Ray ({args.address or 'local instance'})"
+    )
     print(
         f"sweep: {len(spec.variants)} variants x {len(spec.ladders)} ladders x "
-        f"{len(spec.seeds)} seeds = {spec.n_problems} problems -> {args.out}"
+        f"{len(spec.seeds)} seeds = {spec.n_problems} problems on {where} -> {args.out}"
     )
     bar = ProgressBar()
+    common = {
+        "chunk_size": args.chunk,
+        "batch": args.batch,
+        "resume": args.resume,
+        "record": record,
+        "progress": bar,
+        "physics_threads": threads,
+    }
     try:
-        result = run_sweep(
-            spec,
-            args.out,
-            chunk_size=args.chunk,
-            batch=args.batch,
-            resume=args.resume,
-            record=record,
-            progress=bar,
-            physics_threads=threads,
-        )
+        if devices is not None:
+            result = run_sweep(spec, args.out, devices=devices, **common)
+        else:
+            from ladderjax.sweep.ray_backend import run_sweep_ray
+
+            result = run_sweep_ray(
+                spec,
+                args.out,
+                devices=devices_choice,
+                address=args.address,
+                task_cpus=1.0 if args.task_cpus is None else args.task_cpus,
+                task_gpus=args.task_gpus,
+                **common,
+            )
     finally:
         bar.close()
     table = read_results(result.results_parquet)
@@ -442,6 +487,39 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         metavar="N",
         help="MuJoCo C rollout threads of --validate (default: the CPU cores)",
+    )
+    p.add_argument(
+        "--devices",
+        default="all",
+        metavar="all|N",
+        help="local devices each batched planning / MJX call shards over (default: all; on "
+        "CPU at most the intra-op threads less one, see README)",
+    )
+    p.add_argument(
+        "--backend",
+        choices=["local", "ray"],
+        default="local",
+        help="local: this process (default); ray: one Ray task per chunk on a Ray cluster",
+    )
+    p.add_argument(
+        "--address",
+        default=None,
+        metavar="HOST:PORT",
+        help="Ray cluster to join (--backend ray; default: RAY_ADDRESS, else a local instance)",
+    )
+    p.add_argument(
+        "--task-cpus",
+        type=float,
+        default=None,
+        metavar="N",
+        help="CPUs each Ray task reserves (--backend ray; default 1)",
+    )
+    p.add_argument(
+        "--task-gpus",
+        type=float,
+        default=None,
+        metavar="N",
+        help="GPUs each Ray task reserves (--backend ray; default: 1 if the cluster has GPUs)",
     )
     p.set_defaults(func=_cmd_sweep)
     return parser

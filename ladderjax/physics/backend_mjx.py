@@ -9,25 +9,38 @@ chunk, model structure) and reused; compilation is timed apart (``Trajectory.com
 The servo targets of a step are the schedule at the step's start time ``step * dt`` (as in the
 MuJoCo C backend). MJX runs in the precision JAX is configured for (float32 unless
 ``jax_enable_x64``).
+
+On several devices (``devices``, or those of an enclosing :func:`sharded_lanes`, which reaches
+callers such as ``validate_plans`` whose API carries no devices) the lanes are sharded over a
+1-D mesh of them, the stacked model replicated; the lanes are padded to a
+multiple of the device count with copies of lane 0, whose records are dropped. A lane's
+trajectory does not depend on the devices.
 """
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import time
-from collections.abc import Callable, Sequence
-from typing import Any
+from collections.abc import Callable, Iterator, Sequence
+from typing import TYPE_CHECKING, Any
 
 import jax
 import jax.numpy as jnp
 import mujoco
 import numpy as np
 from jax import lax
+from jax.sharding import Mesh, NamedSharding
+from jax.sharding import PartitionSpec as P
 from mujoco import mjx
 
 from ladderjax.physics.schedule import Schedule, interpolate, pad_schedule
 from ladderjax.physics.settings import PhysicsSettings
 from ladderjax.physics.trajectory import Trajectory, n_steps
 from ladderjax.variants.stack import stack_models
+
+if TYPE_CHECKING:
+    from jaxlib._jax import Device  # jax.Device, as a type
 
 
 def lane_chunk(
@@ -74,6 +87,38 @@ def _select(model: mjx.Model, axes: tuple[int | None, ...], idx: jax.Array) -> m
     return jax.tree_util.tree_unflatten(treedef, picked)
 
 
+LANE_AXIS = "lanes"
+
+
+def lane_mesh(devices: Sequence[Device] | None) -> Mesh | None:
+    """A 1-D mesh (axis :data:`LANE_AXIS`) over ``devices``; ``None`` for none or one."""
+    if devices is None or len(devices) <= 1:
+        return None
+    return Mesh(np.asarray(list(devices), dtype=object), (LANE_AXIS,))
+
+
+# Devices an enclosing ``sharded_lanes`` block gives rollout_mjx calls that name none.
+_LANE_DEVICES: contextvars.ContextVar[tuple[Device, ...] | None] = contextvars.ContextVar(
+    "lane_devices", default=None
+)
+
+
+@contextlib.contextmanager
+def sharded_lanes(devices: Sequence[Device] | None) -> Iterator[None]:
+    """Within the block, :func:`rollout_mjx` calls without ``devices`` shard over ``devices``
+    (``None`` or one device: unsharded)."""
+    token = _LANE_DEVICES.set(None if devices is None else tuple(devices))
+    try:
+        yield
+    finally:
+        _LANE_DEVICES.reset(token)
+
+
+def _shardings(mesh: Mesh) -> tuple[NamedSharding, NamedSharding]:
+    """(replicated, split along the lanes) on ``mesh``."""
+    return NamedSharding(mesh, P()), NamedSharding(mesh, P(mesh.axis_names[0]))
+
+
 _PROGRAMS: dict[Any, Callable[..., Any]] = {}
 _COMPILED: dict[Any, Any] = {}
 
@@ -94,17 +139,25 @@ def _compiled(program: Callable[..., Any], args: tuple[Any, ...]) -> tuple[Any, 
     return exe, time.perf_counter() - t0
 
 
-def _program(axes: Any, n_records: int, every: int) -> Callable[..., Any]:
-    """The jitted batch program for one in_axes tree (cached, so jit's cache is reused)."""
+def _program(axes: Any, n_records: int, every: int, mesh: Mesh | None) -> Callable[..., Any]:
+    """The jitted batch program for one in_axes tree and mesh (cached, so jit's cache is
+    reused); on a mesh, lanes split over it and the model replicated."""
     leaves, treedef = jax.tree_util.tree_flatten(axes, is_leaf=lambda x: x is None)
     flat = tuple(leaves)
-    key = (treedef, flat, n_records, every)
+    key = (treedef, flat, n_records, every, mesh)
     if key not in _PROGRAMS:
 
         def lane(m: mjx.Model, idx: jax.Array, d: mjx.Data, step: jax.Array, tk: Any, ck: Any):
             return lane_chunk(_select(m, flat, idx), d, step, tk, ck, n_records, every)
 
-        _PROGRAMS[key] = jax.jit(jax.vmap(lane, in_axes=(None, 0, 0, 0, 0, 0)))
+        batched = jax.vmap(lane, in_axes=(None, 0, 0, 0, 0, 0))
+        if mesh is None:
+            _PROGRAMS[key] = jax.jit(batched)
+        else:
+            rep, rows = _shardings(mesh)
+            _PROGRAMS[key] = jax.jit(
+                batched, in_shardings=(rep, rows, rows, rows, rows, rows), out_shardings=rows
+            )
     return _PROGRAMS[key]
 
 
@@ -128,6 +181,8 @@ def rollout_mjx(
     qpos0: Sequence[np.ndarray],
     settings: PhysicsSettings,
     threads: int = 1,
+    *,
+    devices: Sequence[Device] | None = None,
 ) -> list[Trajectory]:
     """Roll out each (model, schedule) lane with MJX, all lanes in one batch.
 
@@ -138,17 +193,26 @@ def rollout_mjx(
         qpos0: (nq,) initial positions per lane.
         settings: Physics settings.
         threads: Unused (the interface of the MuJoCo C backend); XLA picks its threads.
+        devices: Local devices to shard the lanes over (``None``: those of an enclosing
+            :func:`sharded_lanes`, else JAX's default device, unsharded).
 
     Returns:
         One trajectory per lane.
     """
     del threads
-    b = len(models)
-    if not (len(schedules) == len(qpos0) == b) or b == 0:
+    n_lanes = len(models)
+    if not (len(schedules) == len(qpos0) == n_lanes) or n_lanes == 0:
         raise ValueError(
-            f"models, schedules, qpos0 have lengths {b}, {len(schedules)}, {len(qpos0)}; "
-            "expected one of each per rollout (and at least one)"
+            f"models, schedules, qpos0 have lengths {n_lanes}, {len(schedules)}, "
+            f"{len(qpos0)}; expected one of each per rollout (and at least one)"
         )
+    mesh = lane_mesh(devices if devices is not None else _LANE_DEVICES.get())
+    if mesh is not None:  # pad the lanes to a multiple of the devices with copies of lane 0
+        extra = -n_lanes % mesh.size
+        models = [*models, *[models[0]] * extra]
+        schedules = [*schedules, *[schedules[0]] * extra]
+        qpos0 = [*qpos0, *[qpos0[0]] * extra]
+    b = len(models)
     unique: list[mujoco.MjModel] = []
     lane_model = np.zeros(b, dtype=np.int32)
     for i, m in enumerate(models):
@@ -167,16 +231,20 @@ def rollout_mjx(
     ck = jnp.asarray(np.stack([s.ctrl_knot for s in padded]))
     total = max(n_steps(m, s, settings) for m, s in zip(models, schedules, strict=True))
     chunk, every = settings.chunk_steps, settings.record_every
-    program = _program(stacked.in_axes, chunk // every, every)
+    program = _program(stacked.in_axes, chunk // every, every, mesh)
     d = _initial_data(unique[0], np.stack([np.asarray(q, dtype=float) for q in qpos0]))
     step = jnp.zeros(b, dtype=jnp.int32)
     idx = jnp.asarray(lane_model)
     args = (stacked.model, idx, d, step, tk, ck)
+    if mesh is not None:
+        rep, rows = _shardings(mesh)
+        args = jax.device_put(args, (rep, rows, rows, rows, rows, rows))
+    model, idx, d, step, tk, ck = args
     compiled, compile_s = _compiled(program, args)
     t0 = time.perf_counter()
     recs: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
     for _ in range(0, total, chunk):
-        d, step, frames = compiled(stacked.model, idx, d, step, tk, ck)
+        d, step, frames = compiled(model, idx, d, step, tk, ck)
         recs.append(jax.device_get(frames))
     wall = time.perf_counter() - t0
     q = np.concatenate([r[0] for r in recs], axis=1)
@@ -186,7 +254,7 @@ def rollout_mjx(
     c0 = np.stack([interpolate(s.t_knot_s, s.ctrl_knot, 0.0) for s in padded])
     t_frames = np.arange(1 + total // every) * every * dt
     out = []
-    for i in range(b):
+    for i in range(n_lanes):
         out.append(
             Trajectory(
                 t_frames,

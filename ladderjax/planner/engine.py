@@ -9,6 +9,15 @@ of compiled programs does not depend on the requests. Samples that fail only by 
 through the retraction (IK with the penetration residual) and are checked again, as the paper's
 Algorithm 1 does.
 
+With ``devices`` (several local devices), each compiled call shards its sample axis over a 1-D
+mesh of them (``jax.sharding.NamedSharding``; the stacked model replicated on every device), the
+batch rounded up to a multiple of the device count. Padded rows are copies of a real row whose
+results are dropped, and no sample's computation involves another's: on CPU the same requests
+gave bit-identical responses on one and three devices (``tests/test_scaleout.py``). With one
+device (or ``None``) nothing is sharded.
+On the CPU backend (forced host devices) see :mod:`ladderjax.sweep.devices` for how many devices
+a sharded call may span.
+
 Runners (:func:`run_batched`, :func:`run_sequential`) drive planner coroutines (generators that
 yield requests and receive responses): ``batched`` merges the requests of every live problem into
 one evaluation per round; ``sequential`` evaluates one sample at a time and stops a request early
@@ -18,14 +27,17 @@ infeasible one of an ``"all"`` request), as the paper's planner ran.
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Callable, Generator, Sequence
 from dataclasses import dataclass
-from typing import Literal, NamedTuple
+from typing import TYPE_CHECKING, Literal, NamedTuple
 
 import jax
 import jax.numpy as jnp
 import numpy as np
+from jax.sharding import Mesh, NamedSharding
+from jax.sharding import PartitionSpec as P
 from mujoco import mjx
 
 from ladderjax.feasibility.check import CheckContext, Reason, check
@@ -33,11 +45,16 @@ from ladderjax.feasibility.holds import LIMBS, MAX_CONTACTS, Stance
 from ladderjax.planner.ik import IKContext, IKWeights, solve_ik
 from ladderjax.variants.stack import StackedModel
 
+if TYPE_CHECKING:
+    from jaxlib._jax import Device  # jax.Device, as a type
+
 RequestMode = Literal["any", "all"]
 NOT_EVALUATED = -1
 DEFAULT_WEIGHTS = IKWeights(polish_iters=4)
 # Retraction: full Gauss-Newton steps on the penetration of environment and self pairs.
 RETRACT_WEIGHTS = IKWeights(collision=1.0, collision_self=True, polish_iters=4)
+# The mesh axis the sample (batch) axis is sharded over.
+BATCH_AXIS = "batch"
 
 
 class Request(NamedTuple):
@@ -115,6 +132,13 @@ def _gather(stacked: StackedModel, lane: jax.Array) -> mjx.Model:
     )
 
 
+def batch_mesh(devices: Sequence[Device] | None) -> Mesh | None:
+    """A 1-D mesh (axis :data:`BATCH_AXIS`) over ``devices``; ``None`` for none or one."""
+    if devices is None or len(devices) <= 1:
+        return None
+    return Mesh(np.asarray(list(devices), dtype=object), (BATCH_AXIS,))
+
+
 def _worst(f) -> jax.Array:
     return jnp.select(
         [
@@ -135,9 +159,12 @@ class Engine:
         stacked: The problems' models, one lane each (same structure).
         ctx: Feasibility context of the structure.
         ictx: IK context of the structure.
-        batch: Samples per compiled call (requests are chunked and padded to it).
+        batch: Samples per compiled call (requests are chunked and padded to it; with several
+            devices, rounded up to a multiple of their number: ``padded_batch``).
         weights: IK weights; ``retract_weights`` those of the retraction.
         retract_iters: Iterations of the retraction.
+        devices: Local devices to shard each call's samples over (``None`` or one device:
+            JAX's default device, unsharded).
     """
 
     stacked: StackedModel
@@ -147,11 +174,15 @@ class Engine:
     weights: IKWeights = DEFAULT_WEIGHTS
     retract_weights: IKWeights = RETRACT_WEIGHTS
     retract_iters: int = 12
+    devices: tuple[Device, ...] | None = None
 
     def __post_init__(self) -> None:
         stacked, ctx, ictx = self.stacked, self.ctx, self.ictx
         axes = stacked.in_axes
         w, wr = self.weights, self.retract_weights
+        mesh = batch_mesh(self.devices)
+        self.n_devices = 1 if mesh is None else mesh.size
+        self.padded_batch = -(-self.batch // self.n_devices) * self.n_devices
 
         def ik_one(m, st, goal, q0, qp, shift, iters, scale, com_scale):
             return solve_ik(ictx, m, st, goal, q0, qp, w, iters, scale, shift, com_scale)
@@ -171,31 +202,46 @@ class Engine:
                 f.equilibrium.joint_torque_nm,
             )
 
-        def batched(fn, n_static=0):
+        def batched(fn, n_rows, n_static=0):
             # The stacked model is an argument, not a constant closed over: the compiled
             # programs then depend on the grid's shape only (the persistent cache serves every
             # grid of that size, and no model data is baked into them).
             def run(model, lane, *args):
                 m = _gather(StackedModel(model, axes, stacked.size), lane)
-                in_axes = (axes, *([0] * (len(args) - n_static)), *([None] * n_static))
+                in_axes = (axes, *([0] * n_rows), *([None] * n_static))
                 return jax.vmap(fn, in_axes=in_axes)(m, *args)
 
-            jitted = jax.jit(run)
-            return lambda *args: jitted(stacked.model, *args)
+            if mesh is None:
+                jitted, model = jax.jit(run), stacked.model
+            else:
+                # Samples (lane and every per-sample argument) split over the devices; the
+                # model and the static scalars on every device; results stay split until the
+                # host gathers them.
+                rep, rows = NamedSharding(mesh, P()), NamedSharding(mesh, P(BATCH_AXIS))
+                shardings = (rep, rows, *([rows] * n_rows), *([rep] * n_static))
+                jitted = jax.jit(run, in_shardings=shardings, out_shardings=rows)
+                model = jax.device_put(stacked.model, rep)
+            return lambda *args: jitted(model, *args)
 
-        self._ik = batched(ik_one, n_static=3)
-        self._retract = batched(retract_one, n_static=2)
-        self._check = batched(check_one)
+        self._ik = batched(ik_one, n_rows=5, n_static=3)
+        self._retract = batched(retract_one, n_rows=5, n_static=2)
+        self._check = batched(check_one, n_rows=2)
         self.calls = 0
         self.samples = 0
         self.seconds = 0.0
 
+    def on_devices(self, devices: Sequence[Device] | None) -> Engine:
+        """The same engine sharding its calls over ``devices`` (compiles anew on first use)."""
+        return dataclasses.replace(self, devices=None if devices is None else tuple(devices))
+
     def _chunks(self, fn: Callable, k: int, *arrays, static: Sequence = ()) -> list[np.ndarray]:
-        """Run ``fn`` over ``k`` rows in padded chunks of ``self.batch``; numpy results."""
+        """Run ``fn`` over ``k`` rows in chunks of ``self.padded_batch``, the last one padded
+        with copies of its first row (results dropped); numpy results."""
         outs: list[list[np.ndarray]] = []
-        for s in range(0, k, self.batch):
-            idx = np.arange(s, min(s + self.batch, k))
-            pad = np.concatenate([idx, np.full(self.batch - idx.size, idx[0])])
+        size = self.padded_batch
+        for s in range(0, k, size):
+            idx = np.arange(s, min(s + size, k))
+            pad = np.concatenate([idx, np.full(size - idx.size, idx[0])])
             args = [_rows(a, pad) for a in arrays]
             res = fn(*args, *static)
             res = res if isinstance(res, tuple) else (res,)

@@ -2,9 +2,11 @@
 
 ``ladderjax sweep`` runs :func:`run_sweep` on a :class:`SweepSpec` from
 :func:`load_sweep` (with ``--validate``, a :class:`SweepPhysics` in it rolls every plan out in
-physics); ``ladderjax report`` reads the table it writes.
+physics); ``ladderjax report`` reads the table it writes. ``--devices`` shards it over local
+devices (:func:`select_devices`), ``--backend ray`` runs it as Ray tasks (:func:`run_sweep_ray`).
 """
 
+from .devices import select_devices as select_devices
 from .grid import PAPER_VARIANTS as PAPER_VARIANTS
 from .grid import SweepProblem as SweepProblem
 from .grid import SweepSpec as SweepSpec
@@ -16,6 +18,7 @@ from .physics import SweepPhysics as SweepPhysics
 from .physics import validate_chunk as validate_chunk
 from .progress import ProgressBar as ProgressBar
 from .progress import SweepProgress as SweepProgress
+from .ray_backend import run_sweep_ray as run_sweep_ray
 from .rows import result_row as result_row
 from .runner import GridPlanner as GridPlanner
 from .runner import OutOfMemoryError as OutOfMemoryError

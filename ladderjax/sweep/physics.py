@@ -6,11 +6,12 @@ its row, before the chunk is committed: a committed row has its physics columns,
 chunking work as without validation.
 
 The chunk's plans are rolled out as one batch (MuJoCo C: ``threads`` threads over the plans;
-MJX: one vmapped batch). A batch runs every lane as long as its longest plan; each lane is
-measured on its own length only (the steps a rollout of that plan alone runs), so a row's
-outcome is the one :func:`ladderjax.physics.validate_plan` gives for its plan alone, whatever
-chunk it was planned in. A plan with no primitive planned is not rolled out (nothing to
-execute); its outcome is ``None``.
+MJX: one vmapped batch, its lanes sharded over the sweep's ``devices``). A batch runs every
+lane as long as its longest plan; each lane is measured on its own length only (the steps a
+rollout of that plan alone runs), so a row's outcome is the one
+:func:`ladderjax.physics.validate_plan` gives for its plan alone, whatever chunk it was planned
+in. A plan with no primitive planned is not rolled out (nothing to execute); its outcome is
+``None``.
 """
 
 from __future__ import annotations
@@ -18,14 +19,18 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ladderjax.errors import ConfigError, field_error
+from ladderjax.physics.backend_mjx import sharded_lanes
 from ladderjax.physics.outcome import Outcome
 from ladderjax.physics.settings import Backend, PhysicsSettings
 from ladderjax.physics.trajectory import n_steps
 from ladderjax.physics.validate import Rollout, rollout_plans
 from ladderjax.planner.plan import Plan
+
+if TYPE_CHECKING:
+    from jaxlib._jax import Device  # jax.Device, as a type
 
 BACKENDS: tuple[str, ...] = ("mujoco", "mjx")
 
@@ -82,7 +87,10 @@ def own_length(rollout: Rollout, settings: PhysicsSettings) -> Rollout:
 
 
 def validate_chunk(
-    plans: Sequence[Plan], physics: SweepPhysics, threads: int = 1
+    plans: Sequence[Plan],
+    physics: SweepPhysics,
+    threads: int = 1,
+    devices: Sequence[Device] | None = None,
 ) -> list[Outcome | None]:
     """Each plan's outcome in physics, with its own variant (``None``: nothing planned).
 
@@ -90,6 +98,8 @@ def validate_chunk(
         plans: A chunk's plans.
         physics: Validation settings and backend.
         threads: Threads of the MuJoCo C rollout pool (unused by MJX).
+        devices: Local devices the MJX rollout shards its lanes over (``None``: JAX's
+            default device; unused by MuJoCo C).
 
     Returns:
         One outcome per plan, in order.
@@ -102,13 +112,15 @@ def validate_chunk(
     if not runnable:
         return out
     settings = physics.settings
-    rolls = rollout_plans(
-        [plans[i] for i in runnable],
-        None,  # each plan with its own variant (plan.variant)
-        settings,
-        backend=physics.backend,
-        threads=threads,
-    )
+    # MJX shards its lanes over the devices (validate's API carries none: a scoped default).
+    with sharded_lanes(devices if physics.backend == "mjx" else None):
+        rolls = rollout_plans(
+            [plans[i] for i in runnable],
+            None,  # each plan with its own variant (plan.variant)
+            settings,
+            backend=physics.backend,
+            threads=threads,
+        )
     for i, (roll,) in zip(runnable, rolls, strict=True):
         out[i] = own_length(roll, settings).measure(settings)
     return out

@@ -13,7 +13,13 @@ for the whole (variant x ladder) grid, on first use, and plans each chunk on the
 problems: the planner's engine compiles its programs for the models it is built on (they are
 constants of the compiled programs), so one setup per sweep compiles once, and a resumed sweep
 builds the same setup and finds its programs in JAX's persistent compilation cache, whereas a
-setup per chunk would compile again for every chunk.
+setup per chunk would compile again for every chunk. With several ``devices`` its engine shards
+every batched call over them (:mod:`ladderjax.sweep.devices`), and so do the MJX rollouts of
+``--validate``: planning rows do not depend on the devices (bit for bit); MJX trajectories agree
+to rounding (the per-device programs have other shapes).
+
+``--backend ray`` runs the same chunks as Ray tasks (:mod:`ladderjax.sweep.ray_backend`), each
+committed by :func:`commit_chunk` into the same folder.
 """
 
 from __future__ import annotations
@@ -24,7 +30,7 @@ import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ladderjax.errors import ConfigError, LadderjaxError
 from ladderjax.planner.plan import Plan, save_plan
@@ -49,6 +55,9 @@ from ladderjax.sweep.store import (
     write_chunk,
 )
 
+if TYPE_CHECKING:
+    from jaxlib._jax import Device  # jax.Device, as a type
+
 log = logging.getLogger(__name__)
 
 PlanChunk = Callable[[Sequence[SweepProblem]], list[Plan]]
@@ -69,11 +78,16 @@ class GridPlanner:
     Args:
         spec: The sweep.
         batch: Samples per compiled call of the planner's engine.
+        devices: Local devices the engine shards its calls over (``None``: JAX's default
+            device, unsharded).
     """
 
-    def __init__(self, spec: SweepSpec, batch: int = 64) -> None:
+    def __init__(
+        self, spec: SweepSpec, batch: int = 64, devices: Sequence[Device] | None = None
+    ) -> None:
         self.spec = spec
         self.batch = batch
+        self.devices = None if devices is None else tuple(devices)
         self._setup: Setup | None = None
 
     def setup(self) -> Setup:
@@ -88,6 +102,9 @@ class GridPlanner:
                 if isinstance(e, LadderjaxError):
                     raise
                 raise ConfigError(str(e)) from e
+            if self.devices is not None and len(self.devices) > 1:
+                engine = self._setup.engine.on_devices(self.devices)
+                self._setup = dataclasses.replace(self._setup, engine=engine)
             log.info("built the grid's setup in %.1f s", time.perf_counter() - t0)
         return self._setup
 
@@ -142,17 +159,28 @@ def table_order(spec: SweepSpec) -> list[RowKey]:
     return [_key(spec, p) for p in problems]
 
 
-def _commit_chunk(
+def commit_chunk(
     spec: SweepSpec,
     out: Path,
     chunk: Sequence[SweepProblem],
     plans: Sequence[Plan],
     physics_threads: int = 1,
-) -> tuple[Path, str]:
+    devices: Sequence[Device] | None = None,
+    keyed: bool = False,
+) -> tuple[Path | None, str]:
     """Save the chunk's plans, validate them in physics (``spec.physics``), commit the rows.
 
+    Args:
+        spec: The sweep; ``out`` its results folder; ``chunk`` the problems of ``plans``.
+        physics_threads: Threads of the MuJoCo C rollout pool (with ``spec.physics``).
+        devices: Local devices the MJX rollouts shard their lanes over.
+        keyed: Commit the rows under the chunk's own name (its first problem), once: a second
+            commit of the same chunk (a rerun of a task that died after committing) writes
+            nothing (:func:`ladderjax.sweep.store.write_chunk`).
+
     Returns:
-        The chunk file and a note of the physics outcomes (empty without validation).
+        The chunk file (``None``: already committed) and a note of the physics outcomes (empty
+        without validation).
     """
     rows = []
     for p, plan in zip(chunk, plans, strict=True):
@@ -163,7 +191,7 @@ def _commit_chunk(
     note = ""
     if spec.physics is not None:
         t0 = time.perf_counter()
-        outcomes = validate_chunk(plans, spec.physics, physics_threads)
+        outcomes = validate_chunk(plans, spec.physics, physics_threads, devices)
         rows = [row | physics_columns(o) for row, o in zip(rows, outcomes, strict=True)]
         run = [o for o in outcomes if o is not None]
         n_ok = sum(o.success for o in run)
@@ -171,7 +199,7 @@ def _commit_chunk(
             f"; physics: {n_ok}/{len(run)} plans completed in full "
             f"({spec.physics.backend}, {time.perf_counter() - t0:.1f} s)"
         )
-    return write_chunk(out, rows), note
+    return write_chunk(out, rows, key=chunk[0].index if keyed else None), note
 
 
 def run_sweep(
@@ -184,6 +212,7 @@ def run_sweep(
     progress: Callable[[SweepProgress], None] | None = None,
     planner: PlanChunk | None = None,
     physics_threads: int = 1,
+    devices: Sequence[Device] | None = None,
 ) -> SweepResult:
     """Plan every problem of ``spec`` into the results folder ``out``.
 
@@ -197,6 +226,8 @@ def run_sweep(
         progress: Called after each chunk (and once at the start).
         planner: Plans a chunk (default: a :class:`GridPlanner` of ``spec``).
         physics_threads: Threads of the MuJoCo C rollout pool (with ``spec.physics``).
+        devices: Local devices the planner's engine and the MJX rollouts shard over (``None``:
+            JAX's default device; :func:`ladderjax.sweep.devices.select_devices`).
 
     Returns:
         Where the table went and what was done.
@@ -220,7 +251,7 @@ def run_sweep(
     done = done_keys(out)
     todo = [p for p in problems if _key(spec, p) not in done]
     n_resumed = len(problems) - len(todo)
-    plan_chunk = GridPlanner(spec, batch) if planner is None else planner
+    plan_chunk = GridPlanner(spec, batch, devices) if planner is None else planner
     size = chunk_size
 
     def report(last: str) -> None:
@@ -251,7 +282,8 @@ def run_sweep(
             queue = split_chunks([*chunk, *(p for c in queue for p in c)], size)
             report(f"out of memory: chunk size now {size}")
             continue
-        path, note = _commit_chunk(spec, out, chunk, plans, physics_threads)
+        path, note = commit_chunk(spec, out, chunk, plans, physics_threads, devices)
+        assert path is not None  # numbered commits always write
         finished = {p.index for p in chunk}
         todo = [p for p in todo if p.index not in finished]
         n_full = sum(plan.fully_solved for plan in plans)

@@ -4,6 +4,8 @@ Layout of ``OUT/``::
 
     resolved_config.json        inputs (ladders, variants, seeds, planner settings), versions
     chunks/chunk-00000.parquet  rows of one chunk, written when the chunk finishes
+    chunks/chunk-p00012.parquet rows of a chunk committed by its key (its first problem's index;
+                                the Ray backend's workers: a rerun chunk commits once)
     plans/<variant>/<k>_inc<deg>_sp<m>_seed<s>.{npz,json}   k: the ladder's index in the grid
     results.parquet, results.csv  every chunk's rows, in table order (variant, ladder, seed)
 
@@ -11,6 +13,12 @@ Every file that a later run reads is written to a temporary name and renamed int
 crash (even ``SIGKILL``) leaves either the whole file or none of it; temporary files start with
 ``.`` and are never read as results. A chunk's plans are saved before its rows are committed, so
 a committed row's ``plan_path`` always exists.
+
+Several processes (Ray workers, on one machine or sharing the folder over a network file system)
+may commit chunks at once: temporary names carry the host, process and a random suffix, and a
+chunk file is linked into place only if its name is free (``os.link``), never replacing one, so
+no commit overwrites another. A keyed chunk's name is fixed by its problems, so committing it
+twice (a task rerun after its worker died past the commit) writes nothing the second time.
 """
 
 from __future__ import annotations
@@ -18,6 +26,8 @@ from __future__ import annotations
 import json
 import os
 import re
+import socket
+import uuid
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -43,7 +53,7 @@ PLANS_DIR = "plans"
 RESULTS_PARQUET = "results.parquet"
 RESULTS_CSV = "results.csv"
 COMMAND = "sweep"
-_CHUNK_RE = re.compile(r"^chunk-(\d{5,})\.parquet$")
+_CHUNK_RE = re.compile(r"^chunk-(p?)(\d{5,})\.parquet$")
 _TMP_PREFIX = "."
 
 RowKey = tuple[str, float, float, int]
@@ -65,7 +75,8 @@ def plan_relpath(variant: str, ladder_index: int, ladder: LadderSpec, seed: int)
 
 
 def _tmp(path: Path) -> Path:
-    return path.with_name(f"{_TMP_PREFIX}{path.name}.tmp{os.getpid()}")
+    unique = f"{socket.gethostname()}-{os.getpid()}-{uuid.uuid4().hex[:8]}"
+    return path.with_name(f"{_TMP_PREFIX}{path.name}.tmp{unique}")
 
 
 def _commit(tmp: Path, path: Path) -> Path:
@@ -77,6 +88,23 @@ def _commit(tmp: Path, path: Path) -> Path:
         os.close(fd)
     os.replace(tmp, path)
     return path
+
+
+def _commit_new(tmp: Path, path: Path) -> bool:
+    """Flush ``tmp`` and link it to ``path`` only if ``path`` does not exist (atomic, never
+    replacing a file); ``tmp`` is removed. Returns whether ``path`` was created."""
+    fd = os.open(tmp, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+    try:
+        os.link(tmp, path)
+        return True
+    except FileExistsError:
+        return False
+    finally:
+        tmp.unlink()
 
 
 def _error(out: Path, what: str) -> ConfigError:
@@ -161,16 +189,33 @@ def _remove_temporary(out: Path) -> None:
                     p.unlink()
 
 
-def _chunk_files(out: Path) -> list[tuple[int, Path]]:
+def _chunk_files(out: Path) -> list[tuple[tuple[bool, int], Path]]:
+    """The chunk files, numbered ones first (by number), then keyed ones (by key)."""
     folder = out / CHUNKS_DIR
     if not folder.is_dir():
         return []
     found = [(_CHUNK_RE.match(p.name), p) for p in folder.iterdir()]
-    return sorted((int(m.group(1)), p) for m, p in found if m is not None)
+    return sorted(((m.group(1) == "p", int(m.group(2))), p) for m, p in found if m is not None)
 
 
-def write_chunk(out: Path, rows: Sequence[Mapping[str, Any]]) -> Path:
-    """Commit one chunk's rows as the next ``chunks/chunk-NNNNN.parquet`` (atomically).
+def chunk_path(out: Path, key: int) -> Path:
+    """Where the keyed chunk whose first problem has index ``key`` is committed."""
+    return out / CHUNKS_DIR / f"chunk-p{key:05d}.parquet"
+
+
+def write_chunk(
+    out: Path, rows: Sequence[Mapping[str, Any]], key: int | None = None
+) -> Path | None:
+    """Commit one chunk's rows atomically, never replacing a committed chunk.
+
+    Args:
+        out: The results folder.
+        rows: The chunk's rows.
+        key: ``None``: the next free ``chunks/chunk-NNNNN.parquet``; else the chunk's own
+            :func:`chunk_path`, written only if it is not there yet.
+
+    Returns:
+        The chunk file, or ``None`` when the keyed chunk was committed before.
 
     Raises:
         ConfigError: The rows do not fit the results schema.
@@ -178,13 +223,22 @@ def write_chunk(out: Path, rows: Sequence[Mapping[str, Any]]) -> Path:
     physics = bool(rows) and PHYSICS_COLUMNS[0].name in rows[0]
     columns = PLAN_COLUMNS + (PHYSICS_COLUMNS if physics else ())
     table = validate_results(pd.DataFrame(list(rows), columns=[c.name for c in columns]))
-    files = _chunk_files(out)
-    number = files[-1][0] + 1 if files else 0
-    path = out / CHUNKS_DIR / f"chunk-{number:05d}.parquet"
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = _tmp(path)
-    table.to_parquet(tmp, index=False)
-    return _commit(tmp, path)
+    folder = out / CHUNKS_DIR
+    folder.mkdir(parents=True, exist_ok=True)
+    if key is not None:
+        path = chunk_path(out, key)
+        tmp = _tmp(path)
+        table.to_parquet(tmp, index=False)
+        return path if _commit_new(tmp, path) else None
+    numbers = [n for (keyed, n), _ in _chunk_files(out) if not keyed]
+    number = numbers[-1] + 1 if numbers else 0
+    while True:  # another process may take a number first: try the next one
+        path = folder / f"chunk-{number:05d}.parquet"
+        tmp = _tmp(path)
+        table.to_parquet(tmp, index=False)
+        if _commit_new(tmp, path):
+            return path
+        number += 1
 
 
 def committed_rows(out: Path) -> pd.DataFrame | None:
@@ -206,15 +260,29 @@ def committed_rows(out: Path) -> pd.DataFrame | None:
     return validate_results(pd.concat(parts, ignore_index=True), where=str(out / CHUNKS_DIR))
 
 
-def done_keys(out: Path) -> set[RowKey]:
-    """The row keys of every committed chunk."""
-    rows = committed_rows(out)
-    if rows is None:
-        return set()
+def _keys(rows: pd.DataFrame) -> set[RowKey]:
     return {
         (str(v), float(i), float(s), int(k))
         for v, i, s, k in rows[list(ROW_KEY)].itertuples(index=False, name=None)
     }
+
+
+def read_keys(path: Path) -> set[RowKey]:
+    """The row keys of one chunk file.
+
+    Raises:
+        ConfigError: The file cannot be read.
+    """
+    try:
+        return _keys(pd.read_parquet(path, columns=list(ROW_KEY)))
+    except (OSError, ValueError) as e:
+        raise ConfigError(f"{path}: unreadable chunk ({type(e).__name__})") from None
+
+
+def done_keys(out: Path) -> set[RowKey]:
+    """The row keys of every committed chunk."""
+    rows = committed_rows(out)
+    return set() if rows is None else _keys(rows)
 
 
 def assemble_results(out: Path, order: Sequence[RowKey]) -> tuple[Path, Path]:

@@ -1,0 +1,329 @@
+"""Scale-out of a sweep: sharded over local devices, and as Ray tasks (``ladderjax.sweep``).
+
+What is tested here, on 2 ladders x 2 variants x 1 seed with the tiny planner settings of
+``tests/test_sweep.py`` (4 samples, mount only, one attempt, a time limit that does not bind,
+so rows are deterministic); the reference is the local backend on one device:
+
+- with ``XLA_FLAGS=--xla_force_host_platform_device_count=4`` (a subprocess), ``--devices all``
+  shards the planner's engine over several host devices (3 on a 2-core machine: one intra-op
+  thread must stay free, ``ladderjax.sweep.devices``) with the batch padded to a multiple of
+  them, and the table equals the reference row for row (timing aside), every plan
+  configuration for configuration, bit for bit; MJX rollouts sharded over them (5 lanes on 3
+  devices) give the unsharded trajectories to 1e-9 relative and the same outcomes;
+- a local Ray cluster (``ray.init(num_cpus=2)``) runs the sweep from the command line
+  (``--backend ray``, two tasks of two problems): the same table, progress through the same
+  bar;
+- a Ray worker killed (SIGKILL) in the middle of a chunk: Ray reruns the chunk, the final table
+  equals the reference with no row lost or duplicated; a rerun of a chunk whose rows a dead
+  attempt had committed plans and commits nothing;
+- bad ``--devices`` / Ray flags are one-line errors, and so is ``--backend ray`` without Ray.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from ladderjax.cli import main
+from ladderjax.planner.descent import PlannerSettings
+from ladderjax.planner.plan import Plan, load_plan
+from ladderjax.report.table import read_results
+from ladderjax.sweep import SweepProblem, load_sweep
+from ladderjax.sweep.devices import cpu_device_limit
+from ladderjax.sweep.ray_backend import ChunkJob, run_chunk, run_sweep_ray
+from ladderjax.sweep.store import chunk_path, committed_rows, plan_relpath
+
+GRID_YAML = "base: {n_rungs: 6}\nincline_deg: [90]\nrung_spacing_m: [0.30, 0.35]\n"
+HARDWARE_YAML = "variants:\n  - name: stock\n  - name: legpitch+10\n    leg_pitch_extra_deg: 10.0\n"
+TINY = ("--samples", "4", "--rungs", "0", "--max-attempts", "1", "--time-limit", "900")
+TINY += ("--batch", "16", "--seeds", "1", "--device", "cpu")
+TINY_SETTINGS = PlannerSettings(n_samples=4, time_limit_s=900.0, rungs=0, max_attempts=1)
+N_ROWS = 4  # 2 variants x 2 ladders x 1 seed
+TIMING_COLUMNS = ["plan_time_s"]
+FORCED_DEVICES = 4
+
+
+def sweep_args(inputs: Path, out: Path, *extra: str) -> list[str]:
+    return [
+        "sweep",
+        "--variants",
+        str(inputs / "hw.yaml"),
+        "--ladders",
+        str(inputs / "grid.yaml"),
+        "--out",
+        str(out),
+        *TINY,
+        *extra,
+    ]
+
+
+def untimed(table: pd.DataFrame) -> pd.DataFrame:
+    return table.drop(columns=TIMING_COLUMNS)
+
+
+@pytest.fixture(scope="module")
+def inputs(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    folder = tmp_path_factory.mktemp("inputs")
+    (folder / "grid.yaml").write_text(GRID_YAML)
+    (folder / "hw.yaml").write_text(HARDWARE_YAML)
+    return folder
+
+
+@pytest.fixture(scope="module")
+def reference(inputs: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The local backend on one device, 2 problems per chunk (the planner compiles here)."""
+    out = tmp_path_factory.mktemp("reference") / "out"
+    assert main(sweep_args(inputs, out, "--chunk", "2", "--devices", "1")) == 0
+    return out
+
+
+def execution(folder: Path) -> dict:
+    return json.loads((folder / "resolved_config.json").read_text())["config"]["execution"]
+
+
+def assert_same_plans(folder: Path, reference: Path) -> None:
+    """Every row's plan equals the reference's configuration for configuration."""
+    table = read_results(folder / "results.parquet")
+    for path in table["plan_path"]:
+        got, ref = load_plan(folder / str(path)), load_plan(reference / str(path))
+        np.testing.assert_array_equal(got.qpos, ref.qpos, err_msg=str(path))
+        assert [p.state for p in got.primitives] == [p.state for p in ref.primitives]
+
+
+# --- local devices -------------------------------------------------------------------------------
+
+
+def _forced_env() -> dict[str, str]:
+    env = dict(os.environ)
+    env["XLA_FLAGS"] = (
+        f"{env.get('XLA_FLAGS', '')} --xla_force_host_platform_device_count={FORCED_DEVICES}"
+    ).strip()
+    return env
+
+
+@pytest.mark.slow
+def test_sharded_sweep_equals_the_unsharded_one(
+    reference: Path, inputs: Path, tmp_path: Path
+) -> None:
+    out = tmp_path / "sharded"
+    cmd = [sys.executable, "-m", "ladderjax.cli", *sweep_args(inputs, out, "--chunk", "2")]
+    done = subprocess.run(cmd, env=_forced_env(), capture_output=True, text=True, timeout=900)
+    assert done.returncode == 0, done.stderr[-3000:]
+    n_devices = execution(out)["devices"]
+    assert n_devices == min(FORCED_DEVICES, cpu_device_limit(FORCED_DEVICES)) >= 2
+    assert 16 % n_devices != 0 or n_devices == 4  # with 3 devices the batch is padded to 18
+    pd.testing.assert_frame_equal(
+        untimed(read_results(out / "results.parquet")),
+        untimed(read_results(reference / "results.parquet")),
+    )
+    assert_same_plans(out, reference)
+
+
+MJX_CHECK = r"""
+import sys
+import jax
+import numpy as np
+jax.config.update("jax_enable_x64", True)
+jax.config.update("jax_compilation_cache_dir", sys.argv[1])
+from ladderjax.physics.backend_mjx import sharded_lanes
+from ladderjax.physics.settings import PhysicsSettings
+from ladderjax.physics.validate import rollout_plans
+from ladderjax.planner.plan import load_plan
+from ladderjax.sweep.devices import select_devices
+
+settings = PhysicsSettings(contacts="pairs", solver_iterations=2, ls_iterations=4, settle_s=0.02,
+    end_hold_s=0.0, primitive_duration_s=None, horizon_s=0.06, chunk_steps=20, record_every=5)
+plans = [load_plan(p) for p in sys.argv[2:]]
+def rollouts():
+    return [row[0] for row in rollout_plans(plans, None, settings, backend="mjx")]
+def rel(a, b):
+    return max(float(np.abs(x.trajectory.qpos - y.trajectory.qpos).max()) for x, y in zip(a, b))
+one = rollouts()
+devices = select_devices("all")
+with sharded_lanes(devices):
+    many = rollouts()
+assert len(devices) >= 2 and len(plans) % len(devices) != 0, (len(devices), len(plans))
+for a, b in zip(one, many, strict=True):
+    np.testing.assert_allclose(b.trajectory.qpos, a.trajectory.qpos, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(b.trajectory.ctrl, a.trajectory.ctrl, rtol=1e-9, atol=1e-12)
+    ma, mb = a.measure(settings), b.measure(settings)
+    assert (ma.success, ma.reason, ma.primitives_completed) == (mb.success, mb.reason,
+        mb.primitives_completed)
+print("sharded", len(devices), "lanes", len(plans), "steps", one[0].trajectory.n_steps,
+      "max |dq|", rel(one, many))
+"""
+
+
+@pytest.mark.slow
+def test_sharded_mjx_rollouts_equal_the_unsharded_ones() -> None:
+    """MJX lanes sharded over forced host devices (5 lanes over 3 devices: padded to 6) give
+    the trajectories and outcomes of one device, to 1e-9 relative. Not bit for bit: the
+    per-device program runs 2 lanes where the unsharded one runs 5, and XLA's code for the two
+    shapes rounds differently (max |dq| ~ 1e-16 here, printed; 6 lanes on one device gave 5's
+    bits exactly)."""
+    data = Path(__file__).parent / "data"
+    ph, hold = str(data / "plan_place_hands"), str(data / "hold_lean_back")
+    plans = [ph, ph, hold, hold, ph]  # not a palindrome: a lane mix-up shows
+    import jax
+
+    cache = str(jax.config.jax_compilation_cache_dir)
+    done = subprocess.run(
+        [sys.executable, "-c", MJX_CHECK, cache, *plans],
+        env=_forced_env(),
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert done.returncode == 0, done.stderr[-3000:]
+    assert "sharded" in done.stdout
+    print(done.stdout.strip())
+
+
+def test_cpu_device_limit_keeps_one_intra_op_thread_free() -> None:
+    assert cpu_device_limit(4, cores=2) == 3  # pool of 4 threads: 3 devices at most
+    assert cpu_device_limit(2, cores=2) == 1
+    assert cpu_device_limit(1, cores=2) == 1
+    assert cpu_device_limit(8, cores=16) == 15
+
+
+@pytest.mark.parametrize(
+    ("extra", "words"),
+    [
+        (["--devices", "0"], ["--devices = '0'", "'all' or an integer >= 1"]),
+        (["--devices", "two"], ["--devices = 'two'"]),
+        (["--devices", "64"], ["--devices = 64", "1..1"]),
+        (["--address", "10.0.0.1:6379"], ["--address = '10.0.0.1:6379'", "--backend ray"]),
+        (["--task-gpus", "1"], ["--task-gpus = 1.0", "--backend ray"]),
+        (["--backend", "ray", "--task-cpus", "-1"], ["--task-cpus = -1.0", ">= 0"]),
+    ],
+    ids=["zero", "word", "too many", "address without ray", "gpus without ray", "cpus < 0"],
+)
+def test_bad_scaleout_flags_are_one_line_errors(
+    inputs: Path,
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+    extra: list[str],
+    words: list[str],
+) -> None:
+    out = tmp_path / "out"
+    capsys.readouterr()
+    assert main(sweep_args(inputs, out, *extra)) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("ladderjax: error:") and "\n" not in err, err
+    for word in words:
+        assert word in err, err
+    assert not out.exists()
+
+
+def test_ray_backend_without_ray_is_one_line(
+    inputs: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch
+) -> None:
+    monkeypatch.setitem(sys.modules, "ray", None)  # `import ray` raises ImportError
+    out = tmp_path / "out"
+    capsys.readouterr()
+    assert main(sweep_args(inputs, out, "--backend", "ray")) == 2
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and "--backend = 'ray'" in err and "ladderjax[ray]" in err, err
+    assert not out.exists()
+
+
+# --- Ray -----------------------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def ray_cluster():
+    """A local Ray cluster of 2 CPUs for the module (workers inherit this environment)."""
+    import ray
+
+    # The kill test's planner stub lives in this module, which the workers cannot import.
+    ray.cloudpickle.register_pickle_by_value(sys.modules[__name__])
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    yield ray
+    ray.shutdown()
+
+
+@pytest.mark.slow
+def test_ray_sweep_from_the_command_line_equals_the_local_one(
+    ray_cluster, reference: Path, inputs: Path, tmp_path: Path, capsys
+) -> None:
+    out = tmp_path / "ray"
+    capsys.readouterr()
+    assert main(sweep_args(inputs, out, "--backend", "ray", "--chunk", "2")) == 0
+    printed = capsys.readouterr()
+    pd.testing.assert_frame_equal(
+        untimed(read_results(out / "results.parquet")),
+        untimed(read_results(reference / "results.parquet")),
+    )
+    assert_same_plans(out, reference)
+    assert sorted(p.name for p in (out / "chunks").iterdir()) == [
+        f"chunk-p{i:05d}.parquet" for i in range(0, N_ROWS, 2)
+    ]
+    assert execution(out)["backend"] == "ray"
+    # The same progress bar as a local sweep: a line at the start and one per task.
+    lines = [line for line in printed.err.splitlines() if " problems " in line]
+    assert len(lines) == 1 + N_ROWS // 2 and f"{N_ROWS}/{N_ROWS} problems" in lines[-1]
+    assert "pid" in lines[-1] and f"{N_ROWS} rows ({N_ROWS} planned now" in printed.out
+
+
+class KillOnce:
+    """A planner stub: the reference's saved plans, but the worker planning problem ``victim``
+    kills itself (SIGKILL) in the middle of that chunk, once; every call is logged."""
+
+    def __init__(self, reference: Path, spec, victim: int, folder: Path) -> None:
+        self.reference, self.spec, self.victim, self.folder = reference, spec, victim, folder
+
+    def __call__(self, chunk: Sequence[SweepProblem]) -> list[Plan]:
+        with (self.folder / "calls.txt").open("a") as f:
+            f.write(f"{chunk[0].index} {os.getpid()}\n")
+        plans = []
+        for p in chunk:
+            variant = self.spec.variants[p.variant_index].name
+            ladder = self.spec.ladders[p.ladder_index]
+            rel = plan_relpath(variant, p.ladder_index, ladder, p.seed)
+            plans.append(load_plan(self.reference / rel))
+            marker = self.folder / "killed"
+            if p.index == self.victim and not marker.exists():
+                marker.write_text(str(os.getpid()))
+                os.kill(os.getpid(), signal.SIGKILL)
+        return plans
+
+
+@pytest.mark.slow
+def test_killed_ray_worker_reruns_its_chunk_with_no_row_lost_or_duplicated(
+    ray_cluster, reference: Path, inputs: Path, tmp_path: Path
+) -> None:
+    spec = load_sweep(inputs / "hw.yaml", inputs / "grid.yaml", None, (0,), TINY_SETTINGS)
+    hooks = tmp_path / "hooks"
+    hooks.mkdir()
+    victim = 3  # the second problem of the chunk [2, 3]: killed in the middle of the chunk
+    out = tmp_path / "killed"
+    result = run_sweep_ray(
+        spec, out, chunk_size=2, planner=KillOnce(reference, spec, victim, hooks), devices=1
+    )
+    calls = [line.split() for line in (hooks / "calls.txt").read_text().splitlines()]
+    killed_pid = (hooks / "killed").read_text()
+    victim_calls = [pid for first, pid in calls if int(first) == 2]
+    assert len(victim_calls) == 2 and victim_calls[0] == killed_pid != victim_calls[1]
+    assert result.n_rows == result.n_planned == N_ROWS
+    rows = committed_rows(out)
+    assert rows is not None and len(rows) == N_ROWS  # no row twice, none lost
+    pd.testing.assert_frame_equal(
+        read_results(result.results_parquet), read_results(reference / "results.parquet")
+    )
+    # A rerun of a chunk whose rows a dead attempt had committed plans and commits nothing.
+    before = sorted(p.name for p in (out / "chunks").iterdir())
+    chunk = (SweepProblem(2, 0, 1, 0), SweepProblem(3, 0, 1, 1))
+    assert chunk_path(out, 2).is_file()
+    job = ChunkJob(str(out), chunk, 16, 1, 1, {}, KillOnce(reference, spec, -1, hooks))
+    done = run_chunk(spec, job)
+    assert (done.files, done.n_planned) == ((), 0)
+    assert sorted(p.name for p in (out / "chunks").iterdir()) == before
