@@ -288,7 +288,13 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         threads = args.physics_threads or _cpu_count()
         execution["physics_threads"] = threads
     spec = load_sweep(
-        variants_file, args.ladders, names, range(args.seeds), settings, physics=physics
+        variants_file,
+        args.ladders,
+        names,
+        range(args.seeds),
+        settings,
+        mode=args.mode,
+        physics=physics,
     )
     record = {"variants_file": variants_file, "ladders_file": args.ladders, "execution": execution}
     where = (
@@ -494,6 +500,14 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="all|N",
         help="local devices each batched planning / MJX call shards over (default: all; on "
         "CPU at most the intra-op threads less one, see README)",
+    )
+    p.add_argument(
+        "--mode",
+        choices=["batched", "sequential"],
+        default="batched",
+        help="batched: a chunk's problems in lockstep, every sample of a step in one call "
+        "(default); sequential: one sample at a time, problem after problem, each with its own "
+        "cutoff (the paper's way; for CPUs)",
     )
     p.add_argument(
         "--backend",
