@@ -16,6 +16,7 @@ tests/test_plan_checks.py.
 from __future__ import annotations
 
 import time
+from dataclasses import replace
 
 import jax
 import jax.numpy as jnp
@@ -28,7 +29,8 @@ from ladderjax.feasibility.contact import check_contacts
 from ladderjax.feasibility.holds import Limb, foot_on_rung, hand_on_rung, make_stance
 from ladderjax.feasibility.kinematics import kinematics
 from ladderjax.ladder.spec import LadderSpec
-from ladderjax.planner.descent import PlannerSettings
+from ladderjax.planner.descent import PlannerSettings, plan_problem
+from ladderjax.planner.engine import empty_response
 from ladderjax.planner.holdspec import free_stance
 from ladderjax.planner.ik import IKWeights, _stance_residual, integrate, make_ik_context, solve_ik
 from ladderjax.planner.plan import load_plan, save_plan
@@ -231,3 +233,36 @@ def test_start_pose_has_ready_hands_clear_of_the_ladder(incline_deg, spacing_m, 
     assert gap >= run.READY_CLEARANCE_M - 1e-9
     elbow = q[m.joint("LEP").qposadr[0]]
     assert (elbow == run.READY_ARMS_RAD["LEP"]) == ready
+
+
+def test_cutoff_stops_a_primitive_mid_way(unmountable) -> None:
+    """The cutoff is checked before every request, not only between primitives: with every
+    sample feasible and each evaluation taking 50 ms, a 0.15 s limit passes inside the first
+    primitive, and no request is made after it."""
+    setup, settings = unmountable
+    problem, ctx = setup.problems[0], setup.engine.ctx
+    limit_s = 0.15
+    planner = plan_problem(problem, ctx, replace(settings, time_limit_s=limit_s), "sequential")
+    t0 = time.perf_counter()
+    late = []
+    n_requests = 0
+    try:
+        req = next(planner)
+        while True:
+            n_requests += 1
+            late.append(time.perf_counter() - t0 > limit_s + 0.01)
+            time.sleep(0.05)
+            k = req.q_init.shape[0]
+            resp = empty_response(req.q_init, problem.model.nu)._replace(
+                feasible=np.ones(k, dtype=bool),
+                reason=np.zeros(k, dtype=int),
+                margin=np.ones(k),
+                evaluated=np.ones(k, dtype=bool),
+            )
+            req = planner.send(resp)
+    except StopIteration as stop:
+        plan = stop.value
+    assert n_requests >= 2 and not any(late)
+    assert plan.n_planned == 0  # stopped inside placeHands
+    fail = plan.first_failure()
+    assert fail is not None and fail.stage == "cutoff"

@@ -22,7 +22,10 @@ instance, in order:
 
 A failure anywhere restarts the sequence from the top (the paper's rule) with fresh random
 draws, until every primitive is planned or the wall-clock cutoff passes; the longest sequence
-found is kept, with what blocked it.
+found is kept, with what blocked it. The cutoff is checked before every request a primitive
+makes (not only between primitives), so a problem stops within one evaluation of it however
+long its primitives take: on a slow or shared CPU a single primitive (50 samples per inner
+step, interpolation with repairs) can otherwise run for minutes past it.
 """
 
 from __future__ import annotations
@@ -33,6 +36,7 @@ from collections import Counter
 from collections.abc import Generator, Mapping, Sequence
 from dataclasses import asdict, dataclass
 from functools import cached_property
+from typing import TypeVar
 
 import mujoco
 import numpy as np
@@ -456,6 +460,29 @@ def _primitive(
     return q_dest, new_cur, piece
 
 
+_R = TypeVar("_R")
+
+
+def _cutoff() -> _Failure:
+    return _Failure("cutoff", Counter(), "time limit")
+
+
+def _before(
+    deadline_s: float, gen: Generator[Request, Response, _R]
+) -> Generator[Request, Response, _R]:
+    """Drive ``gen``, raising the cutoff failure instead of making a request after
+    ``deadline_s`` (``time.perf_counter`` seconds); returns what ``gen`` returns."""
+    try:
+        req = next(gen)
+        while True:
+            if time.perf_counter() > deadline_s:
+                gen.close()
+                raise _cutoff()
+            req = gen.send((yield req))
+    except StopIteration as stop:
+        return stop.value
+
+
 def plan_problem(
     problem: Problem, ctx: CheckContext, settings: PlannerSettings, mode: str = "batched"
 ) -> Generator[Request, Response, Plan]:
@@ -474,11 +501,12 @@ def plan_problem(
         failure = None
         for i in range(n_steps):
             if time.perf_counter() - t0 > settings.time_limit_s:
-                failure = _Failure("cutoff", Counter(), "time limit")
+                failure = _cutoff()
                 break
             try:
-                q_cur, cur, piece = yield from _primitive(
-                    problem, ctx, i, q_cur, cur, rng, settings, stances, names
+                q_cur, cur, piece = yield from _before(
+                    t0 + settings.time_limit_s,
+                    _primitive(problem, ctx, i, q_cur, cur, rng, settings, stances, names),
                 )
             except _Failure as f:
                 failure = f
