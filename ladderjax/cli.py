@@ -29,6 +29,7 @@ SWEEP_SAMPLES = 8
 SWEEP_TIME_LIMIT_S = 60.0
 SWEEP_MAX_ATTEMPTS = 2
 SWEEP_BATCH = 32
+PLAN_BATCH = 64
 JAX_CACHE_DIR = Path.home() / ".cache" / "ladderjax" / "jax"
 
 
@@ -103,7 +104,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         n_samples=args.samples, time_limit_s=args.time_limit, rungs=args.rungs, seed=args.seed
     )
     try:
-        setup = build_setup([ladder], variants, settings, batch=args.batch)
+        setup = build_setup([ladder], variants, settings, batch=_batch(args, PLAN_BATCH))
     except ValueError as e:
         raise ConfigError(str(e)) from e
     (plan,) = plan_all(setup, settings, mode=args.mode)
@@ -211,6 +212,14 @@ def _configure_jax(device: str | None) -> None:
             ) from None
 
 
+def _batch(args: argparse.Namespace, batched_default: int) -> int:
+    """``--batch``, or its default: ``batched_default`` in batched mode, 1 in sequential mode
+    (which evaluates one sample at a time: a larger batch would only compute padding)."""
+    if args.batch is not None:
+        return int(args.batch)
+    return 1 if args.mode == "sequential" else batched_default
+
+
 def _check_flags(args: argparse.Namespace) -> None:
     for flag, value, lo in (
         ("--seeds", args.seeds, 1),
@@ -247,6 +256,7 @@ def _check_flags(args: argparse.Namespace) -> None:
 def _cmd_sweep(args: argparse.Namespace) -> int:
     from ladderjax.sweep.devices import parse_devices, select_devices
 
+    args.batch = _batch(args, SWEEP_BATCH)
     _check_flags(args)
     devices_choice = parse_devices(args.devices)
     _configure_jax(args.device)
@@ -380,7 +390,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--samples", type=int, default=50, help="samples per inner step (paper: 50)")
     p.add_argument("--time-limit", type=float, default=60.0, help="wall-clock cutoff, s")
     p.add_argument("--mode", choices=["batched", "sequential"], default="batched")
-    p.add_argument("--batch", type=int, default=64, help="samples per compiled call")
+    p.add_argument(
+        "--batch",
+        type=int,
+        default=None,
+        help=f"samples per compiled call (default {PLAN_BATCH}; 1 with --mode sequential)",
+    )
     p.add_argument("--out", type=Path, default=Path("runs/plan"), help="output folder")
     p.add_argument("--rrd", type=Path, default=None, help="also write a rerun recording here")
     p.add_argument("--rrd-stride", type=int, default=1, help="record every n-th configuration")
@@ -472,8 +487,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--batch",
         type=int,
-        default=SWEEP_BATCH,
-        help="samples per compiled call (default %(default)s)",
+        default=None,
+        help=f"samples per compiled call (default {SWEEP_BATCH}; 1 with --mode sequential)",
     )
     p.add_argument(
         "--validate",
