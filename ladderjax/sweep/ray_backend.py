@@ -52,11 +52,10 @@ from ladderjax.sweep.grid import (
 from ladderjax.sweep.progress import SweepProgress
 from ladderjax.sweep.runner import (
     GridPlanner,
-    OutOfMemoryError,
     PlanChunk,
     SweepResult,
     commit_chunk,
-    is_out_of_memory,
+    plan_or_none,
     table_order,
 )
 from ladderjax.sweep.store import (
@@ -190,18 +189,9 @@ def _fitting(
     queue = split_chunks(problems, max(1, len(problems)))
     while queue:
         piece = queue.pop(0)
-        try:
-            plans = plan_chunk(piece)
-        except Exception as e:
-            if not is_out_of_memory(e):
-                raise
-            if len(piece) == 1:
-                raise OutOfMemoryError(
-                    "out of device memory planning one problem (RESOURCE_EXHAUSTED); "
-                    "try a smaller --batch"
-                ) from None
+        plans = plan_or_none(plan_chunk, piece)
+        if plans is None:
             half = len(piece) // 2
-            log.warning("out of memory with %d problems per chunk; trying %d", len(piece), half)
             queue[:0] = [piece[:half], piece[half:]]
             continue
         yield piece, plans

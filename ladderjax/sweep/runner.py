@@ -72,6 +72,25 @@ def is_out_of_memory(error: BaseException) -> bool:
     return "RESOURCE_EXHAUSTED" in str(error)
 
 
+def plan_or_none(plan_chunk: PlanChunk, chunk: Sequence[SweepProblem]) -> list[Plan] | None:
+    """Plan ``chunk``; ``None`` on XLA's out-of-memory error (logged; the caller halves the
+    chunk), :class:`OutOfMemoryError` if the chunk is a single problem."""
+    try:
+        return plan_chunk(chunk)
+    except Exception as e:
+        if not is_out_of_memory(e):
+            raise
+        if len(chunk) == 1:
+            raise OutOfMemoryError(
+                "out of device memory planning one problem (RESOURCE_EXHAUSTED); "
+                "try a smaller --batch"
+            ) from None
+        log.warning(
+            "out of memory with %d problems per chunk; trying %d", len(chunk), len(chunk) // 2
+        )
+        return None
+
+
 class GridPlanner:
     """Plans chunks of a sweep on one setup of its whole (variant x ladder) grid.
 
@@ -267,18 +286,9 @@ def run_sweep(
     queue = split_chunks(todo, size)
     while queue:
         chunk = queue.pop(0)
-        try:
-            plans = plan_chunk(chunk)
-        except Exception as e:
-            if not is_out_of_memory(e):
-                raise
-            if len(chunk) == 1:
-                raise OutOfMemoryError(
-                    "out of device memory planning one problem (RESOURCE_EXHAUSTED); "
-                    "try a smaller --batch"
-                ) from None
-            size = max(1, len(chunk) // 2)
-            log.warning("out of memory with %d problems per chunk; trying %d", len(chunk), size)
+        plans = plan_or_none(plan_chunk, chunk)
+        if plans is None:
+            size = len(chunk) // 2
             queue = split_chunks([*chunk, *(p for c in queue for p in c)], size)
             report(f"out of memory: chunk size now {size}")
             continue
