@@ -44,6 +44,9 @@ SCENES = {
     ),
 }
 LANE = {name: i for i, name in enumerate(SCENES)}
+# Cases per compiled call: every call is padded to it (copies of its first case, results
+# dropped), so the module's calls of 2, 4 and 8 cases share one compile.
+BATCH = 8
 
 
 class Setup:
@@ -58,12 +61,18 @@ class Setup:
         self.q0 = np.array(self.models[0].key_qpos[0])
 
     def run(self, lanes: list[str], stances: list[Stance], qs: list[np.ndarray]):
-        """Check case k on scene lanes[k]: gather those lanes of the stack, one call."""
-        idx = np.array([LANE[name] for name in lanes])
+        """Check case k on scene lanes[k]: gather those lanes of the stack, one call (padded
+        to ``BATCH`` cases)."""
+        n = len(lanes)
+        assert n == len(stances) == len(qs) and 1 <= n <= BATCH
+        pad = [0] * (BATCH - n)
+        idx = np.array([LANE[name] for name in lanes] + [LANE[lanes[0]]] * len(pad))
         model = jax.tree_util.tree_map(
             lambda x, a: x if a is None else x[idx], self.stacked.model, self.stacked.in_axes
         )
-        return self.fn(model, stack_stances(stances), np.stack(qs))
+        stance = stack_stances([*stances, *(stances[0] for _ in pad)])
+        out = self.fn(model, stance, np.stack([*qs, *(qs[0] for _ in pad)]))
+        return jax.tree_util.tree_map(lambda x: x[:n], out)
 
 
 @pytest.fixture(scope="module")

@@ -268,7 +268,7 @@ def test_same_rung_count_gives_same_structure_and_mjx_accepts() -> None:
     assert stacked.geom_pos.shape == (3, ref.ngeom + 1, 3)
     # One batched MJX kinematics call puts every ladder's sites where its geometry says.
     data = mjx.make_data(mx[0])
-    site_xpos = jax.vmap(lambda m: mjx.kinematics(m, data).site_xpos)(stacked)
+    site_xpos = jax.jit(jax.vmap(lambda m: mjx.kinematics(m, data).site_xpos))(stacked)
     for k, ladder in enumerate(ladders):
         top = [site_xpos[k, models[k].site(n).id] for n in ladder_names(6).rung_sites.top]
         np.testing.assert_allclose(top, ladder_geometry(ladder).rungs.top_m, atol=1e-5)

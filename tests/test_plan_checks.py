@@ -47,6 +47,9 @@ def planned():
     setup = build_setup([LADDER], [HardwareVariant()], SETTINGS, batch=16)
     (batched,) = plan_all(setup, SETTINGS, "batched")
     mount = build_setup([LADDER], [HardwareVariant()], MOUNT, batch=16)
+    # The same scene and batch: the climb's engine (its programs compiled and traced above)
+    # evaluates the mount's requests too, instead of a second engine tracing them again.
+    mount = replace(mount, engine=setup.engine)
     (sequential,) = plan_all(mount, MOUNT, "sequential")
     return setup.problems[0].model, {"batched": batched, "sequential": sequential}
 
@@ -67,27 +70,43 @@ def _stance(plan: Plan, i: int) -> Stance:
     return Stance(*(np.asarray(f)[plan.stance_id[i]] for f in plan.stances))
 
 
+# Configurations re-checked per call: one fixed batch, so both plans share one compiled check.
+RECHECK_CHUNK = 64
+
+
+@pytest.fixture(scope="module")
+def recheck(planned):
+    """A fresh feasibility context of the plans' model and its batched check (compiled once)."""
+    model, _ = planned
+    ctx = make_context(model)
+    return ctx, batched_check(ctx), mjx.put_model(model)
+
+
 @pytest.mark.parametrize("mode", ["batched", "sequential"])
-def test_plan_recheck_feasible(planned, mode) -> None:
-    model, plans = planned
+def test_plan_recheck_feasible(planned, recheck, mode) -> None:
+    _, plans = planned
+    _, check, mjx_model = recheck
     plan = plans[mode]
     assert plan.n_planned >= 3, plan.summary()
-    assert plan.qpos.shape[0] > 2
-    ctx = make_context(model)
-    check = batched_check(ctx)
-    stances = Stance(*(np.asarray(f)[plan.stance_id] for f in plan.stances))
-    res = check(mjx.put_model(model), stances, jnp.asarray(plan.qpos))
-    feasible = np.asarray(res.feasible)
+    n = plan.qpos.shape[0]
+    assert n > 2
+    feasible = np.zeros(n, dtype=bool)
+    for s in range(0, n, RECHECK_CHUNK):
+        idx = np.arange(s, min(s + RECHECK_CHUNK, n))
+        pad = np.concatenate([idx, np.full(RECHECK_CHUNK - idx.size, idx[0])])
+        stances = Stance(*(np.asarray(f)[plan.stance_id[pad]] for f in plan.stances))
+        res = check(mjx_model, stances, jnp.asarray(plan.qpos[pad]))
+        feasible[idx] = np.asarray(res.feasible)[: idx.size]
     assert feasible.all(), np.flatnonzero(~feasible)
     assert np.isfinite(plan.forces_n).all() and np.isfinite(plan.torques_nm).all()
 
 
 @pytest.mark.parametrize("mode", ["batched", "sequential"])
-def test_plan_in_mujoco_c(planned, mode) -> None:
+def test_plan_in_mujoco_c(planned, recheck, mode) -> None:
     """Contacts within the check's tolerance and no unintended penetration, in MuJoCo C."""
     model, plans = planned
     plan = plans[mode]
-    ctx = make_context(model)
+    ctx = recheck[0]
     tol_m, tol_rad = ctx.settings.contact_tol_m, ctx.settings.contact_tol_rad
     data = mujoco.MjData(model)
     env = ctx.env_pairs

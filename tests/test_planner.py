@@ -41,6 +41,13 @@ from ladderjax.variants.hardware import HardwareVariant
 LADDER = LadderSpec(incline_deg=75.0, rung_spacing_m=0.25)
 
 
+@jax.jit
+def _contacts(m: mjx.Model, q: jax.Array, stance):
+    """The oracle: the contact check at MJX's forward kinematics, compiled once for every
+    configuration and stance (run eagerly, its ops compile one by one: over a minute)."""
+    return check_contacts(kinematics(m, q), stance, 0.005, 0.05)
+
+
 class IKSetup:
     def __init__(self) -> None:
         self.model = scene_spec(LADDER).spec.compile()
@@ -73,8 +80,8 @@ def test_ik_meets_a_ladder_stance_within_limits(ik: IKSetup) -> None:
         lambda q0: solve_ik(ik.ictx, ik.mj, ik.stance, free_stance(), q0, q0, IKWeights(), 60)
     )
     q = np.asarray(fn(jnp.asarray(ik.q_nominal)))
-    c = check_contacts(kinematics(ik.mj, jnp.asarray(q)), ik.stance, 0.005, 0.05)
-    start = check_contacts(kinematics(ik.mj, jnp.asarray(ik.q_nominal)), ik.stance, 0.005, 0.05)
+    c = _contacts(ik.mj, jnp.asarray(q), ik.stance)
+    start = _contacts(ik.mj, jnp.asarray(ik.q_nominal), ik.stance)
     assert float(np.max(start.position_error_m)) > 0.05  # the nominal posture is far off
     assert float(np.max(c.position_error_m)) < 1e-3
     assert float(np.max(c.axis_error_rad)) < 1e-2
@@ -163,9 +170,8 @@ def test_ik_polish_keeps_the_contacts_under_an_unreachable_goal(ik: IKSetup) -> 
         return solve_ik(ik.ictx, ik.mj, stance, goal, q0, q0, w, 40)
 
     def errors(q: jax.Array) -> tuple[float, float]:
-        kin = kinematics(ik.mj, q)
-        c_feet = check_contacts(kin, feet, 0.005, 0.05)
-        c_far = check_contacts(kin, far, 0.005, 0.05)
+        c_feet = _contacts(ik.mj, q, feet)
+        c_far = _contacts(ik.mj, q, far)
         return float(np.max(c_feet.position_error_m)), float(np.max(c_far.position_error_m))
 
     q_feet = jnp.asarray(ik.q_nominal)

@@ -7,10 +7,11 @@ mount only, one attempt, a time limit that does not bind, so rows are determinis
   ladder, seed), each row's plan loads with ``load_plan``, agrees with it and re-checks
   feasible configuration by configuration, the resolved
   config beside it records seeds and settings, and ``ladderjax report`` reads the folder;
-- a sweep run as a subprocess with one problem per chunk, killed with SIGKILL after its first
-  chunk, then resumed, ends with the uninterrupted run's table (planned 4 problems per chunk)
-  row for row, timing aside: committed chunks are not redone, no row is lost or duplicated, and
-  a half-written temporary file of the killed run is not taken for results;
+- a sweep of seed 0 (its 4 problems) run as a subprocess with one problem per chunk, killed
+  with SIGKILL after its first chunk, then resumed with 4 problems per chunk, ends with the
+  uninterrupted run's rows of seed 0 (planned 4 problems per chunk) row for row, timing aside:
+  committed chunks are not redone, no row is lost or duplicated, and a half-written temporary
+  file of the killed run is not taken for results;
 - an out-of-memory error halves the chunk until it fits (a planner stub that raises XLA's
   ``RESOURCE_EXHAUSTED``);
 - bad inputs (missing file, unknown variant key or name, empty grid, incline 120 deg, spacing
@@ -203,8 +204,11 @@ def test_killed_sweep_resumes_to_the_uninterrupted_table(
     small_sweep: Path, inputs: Path, tmp_path: Path
 ) -> None:
     out = tmp_path / "killed"
-    cmd = [sys.executable, "-m", "ladderjax.cli", *sweep_args(inputs, out, "--chunk", "1")]
-    cmd += ["--device", "cpu"]
+    # Seed 0 only (4 problems, the same grid and compiled programs as the small sweep's): one
+    # chunk planned before the kill, the other 3 problems planned by the resume in one chunk.
+    args = sweep_args(inputs, out, "--seeds", "1", "--chunk", "1")
+    cmd = [sys.executable, "-m", "ladderjax.cli", *args, "--device", "cpu"]
+    n_rows = N_ROWS // 2
     log = tmp_path / "first.log"
     with log.open("wb") as err:
         proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=err)
@@ -217,21 +221,24 @@ def test_killed_sweep_resumes_to_the_uninterrupted_table(
     assert proc.returncode == -signal.SIGKILL, log.read_text()
     assert not (out / "results.parquet").exists()
     before = {k: v for k, v in files_of(out).items() if k.startswith("chunks/")}
-    assert 1 <= len(before) < N_ROWS
+    assert 1 <= len(before) < n_rows
     # What a kill in the middle of a write leaves: a temporary file, never read as results.
     torn = out / "chunks" / ".chunk-00099.parquet.tmp1"
     torn.write_bytes(b"PAR1 half a file")
 
-    done = subprocess.run([*cmd, "--resume"], capture_output=True, text=True, timeout=500)
+    resume = [*cmd, "--resume", "--chunk", "4"]  # the chunk size is no input: it may change
+    done = subprocess.run(resume, capture_output=True, text=True, timeout=500)
     assert done.returncode == 0, done.stderr
     assert f"{len(before)} resumed" in done.stdout
     after = files_of(out)
     assert all(after[k] == v for k, v in before.items())  # committed chunks not redone
     assert not torn.exists()
     chunk_rows = sum(len(pd.read_parquet(out / k)) for k in after if k.startswith("chunks/"))
-    assert chunk_rows == N_ROWS  # every problem planned once, killed run and resume together
+    assert chunk_rows == n_rows  # every problem planned once, killed run and resume together
     resumed = read_results(out / "results.parquet")
     reference = read_results(small_sweep / "results.parquet")
+    reference = reference.query("seed == 0").reset_index(drop=True)
+    assert len(reference) == n_rows
     pd.testing.assert_frame_equal(
         resumed.drop(columns=TIMING_COLUMNS), reference.drop(columns=TIMING_COLUMNS)
     )
