@@ -30,7 +30,7 @@ import numpy as np
 from ladderjax.feasibility.holds import LIMBS
 from ladderjax.physics.settings import PhysicsSettings
 from ladderjax.planner.plan import Plan
-from ladderjax.robot.names import FINGER_ACTUATORS, SIDES
+from ladderjax.robot.names import BODY_JOINTS, FINGER_ACTUATORS, SIDES
 
 # Hands in LIMBS order: index 0 = left hand, 1 = right hand.
 HAND_LIMBS = (LIMBS.index("left_hand"), LIMBS.index("right_hand"))
@@ -110,6 +110,24 @@ def _actuated_qpos_adr(model: mujoco.MjModel) -> np.ndarray:
     return model.jnt_qposadr[joints]
 
 
+def _feedforward_offsets(model: mujoco.MjModel, plan: Plan) -> np.ndarray:
+    """(T, nu) servo target offsets that feed the plan's joint torques forward.
+
+    A body joint's servo is affine, ``force = kp (target - q) - kv qdot``, so a target moved by
+    ``torque / kp`` adds ``torque`` at zero error: the servo holds the planned configuration
+    with the torque the equilibrium LP found for it (``Plan.torques_nm``: gravity minus the
+    planned contact forces, MuJoCo's sign) instead of sagging until its error makes that
+    torque. Fingers get none (their targets are grip commands).
+    """
+    torques = np.asarray(plan.torques_nm, dtype=float)
+    out = np.zeros((torques.shape[0], model.nu))
+    for i, name in enumerate(BODY_JOINTS):
+        row = [a for a in range(model.nu) if model.actuator_trnid[a, 0] == model.joint(name).id]
+        if row:
+            out[:, row[0]] = torques[:, i] / model.actuator_gainprm[row[0], 0]
+    return out
+
+
 def _finger_rows(model: mujoco.MjModel) -> list[np.ndarray]:
     """Actuator ids of the left and right fingers."""
     return [np.array([model.actuator(n).id for n in FINGER_ACTUATORS[side]]) for side in _HAND_SIDE]
@@ -139,8 +157,12 @@ def build_schedule(model: mujoco.MjModel, plan: Plan, settings: PhysicsSettings)
     seg_s = _segment_times(plan, settings)
     prim = np.asarray(plan.primitive_id)
 
+    offset = _feedforward_offsets(model, plan) if settings.torque_feedforward else None
+
     def ctrl(k: int, closed: np.ndarray) -> np.ndarray:
         c = q[k, adr].copy()
+        if offset is not None:
+            c += offset[k]
         for h, rows in enumerate(fingers):
             c[rows] = (1 - closed[h]) * q[k, adr[rows]] + closed[h] * closed_target[rows]
         return c

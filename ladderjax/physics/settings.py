@@ -90,6 +90,13 @@ class PhysicsSettings:
         finger_saturation_rad: Finger position error at which a finger motor reaches its torque
             limit: the real hand is current-controlled (``hands.actuation_real``), so the closed
             fingers squeeze with their limit torque; the servo gain is limit / this.
+        torque_feedforward: Feed each configuration's planned joint torques (the equilibrium
+            LP's, ``Plan.torques_nm``) forward through the servo targets (offset by torque /
+            stiffness), so loaded joints hold the plan instead of sagging until their error
+            makes the torque (0.05 rad at the limit). Off by default: the LP's torques go with
+            one of many contact force distributions, and an arm whose hand cannot give the
+            planned force (a hand on top of a rung pulled) then moves instead of a leg sagging;
+            measured in benchmarks/RESULTS.md ("Servo sag").
         timestep_s: Physics time step (``None``: the robot build's, 2 ms).
         solver_iterations: Constraint solver iterations (MuJoCo's default is 100).
         ls_iterations: Line-search iterations.
@@ -109,6 +116,7 @@ class PhysicsSettings:
     end_hold_s: float = 1.0
     horizon_s: float | None = None
     finger_saturation_rad: float = 0.05
+    torque_feedforward: bool = False
     timestep_s: float | None = None
     solver_iterations: int = 100
     ls_iterations: int = 50

@@ -30,7 +30,7 @@ from ladderjax.physics.outcome import Outcome
 from ladderjax.physics.schedule import Schedule, build_schedule
 from ladderjax.physics.settings import Backend, PhysicsSettings
 from ladderjax.physics.trajectory import Trajectory, initial_qpos
-from ladderjax.planner.plan import Plan
+from ladderjax.planner.plan import Plan, stances_in
 from ladderjax.robot.hubo import RobotBuild
 from ladderjax.variants.hardware import HardwareVariant
 
@@ -123,6 +123,8 @@ def _run(
     backend: Backend,
     threads: int,
 ) -> list[Rollout]:
+    # Plans index bodies and geoms of the model they were planned in: use this model's.
+    lanes = [(stances_in(plan, m), variant, m) for plan, variant, m in lanes]
     models = [m for _, _, m in lanes]
     schedules = [build_schedule(m, plan, settings) for plan, _, m in lanes]
     qpos0 = [initial_qpos(plan.qpos[0], m) for plan, _, m in lanes]

@@ -53,7 +53,7 @@ from ladderjax.planner.engine import (
 )
 from ladderjax.planner.holdspec import HoldSpec, free_stance, offset, stance_of, to_hold, touching
 from ladderjax.planner.interp import Guide, interpolate
-from ladderjax.planner.plan import Plan, PrimitiveStatus
+from ladderjax.planner.plan import Plan, PrimitiveStatus, stance_refs_of
 from ladderjax.planner.primitives import Step
 from ladderjax.robot.names import BODY_JOINTS
 from ladderjax.variants.hardware import HardwareVariant
@@ -577,6 +577,7 @@ def _assemble(
     qs = np.stack(q)
     dq = np.abs(np.diff(qs[:, adr], axis=0)).max(axis=1) if len(q) > 1 else np.zeros(0)
     t_s = np.concatenate([[0.0], np.cumsum(np.maximum(dq / s.speed_rad_s, 0.02))])
+    stacked = stack_stances(stances)
     return Plan(
         ladder=asdict(problem.ladder),
         variant=asdict(problem.variant),
@@ -589,8 +590,9 @@ def _assemble(
         primitive_id=np.asarray(prim_id, dtype=np.int32),
         forces_n=np.stack(forces),
         torques_nm=np.stack(torques),
-        stances=stack_stances(stances),
+        stances=stacked,
         stance_names=names,
         timings={"wall_s": wall_s},
         attempts=attempts,
+        stance_refs=stance_refs_of(problem.model, stacked),
     )

@@ -11,13 +11,15 @@ longest sequence the planner found.
 from __future__ import annotations
 
 import json
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Literal
 
+import mujoco
 import numpy as np
 
-from ladderjax.feasibility.holds import Stance
+from ladderjax.errors import SpecError, field_error
+from ladderjax.feasibility.holds import NO_GEOM, Stance
 
 PrimitiveState = Literal["planned", "failed", "not_reached"]
 
@@ -64,6 +66,11 @@ class Plan:
         stances: Stance with a leading axis (S, 4, ...).
         stance_names: (S,) labels of the stances.
         timings: Wall time (s) per part and in total; ``attempts`` restarts used.
+        stance_refs: The names of what ``stances`` refer to by index in the planning model:
+            ``{"body": (S, 4) body names, "env_geom": (S, 4) world geom names}`` ("" where a
+            limb touches nothing). Another build of the scene (a later version of the robot
+            model adds or reorders geoms) maps them to its own indices (:func:`stances_in`);
+            ``None`` in plans saved before names were kept.
     """
 
     ladder: dict
@@ -81,6 +88,7 @@ class Plan:
     stance_names: list[str]
     timings: dict[str, float]
     attempts: int
+    stance_refs: dict[str, list[list[str]]] | None = None
 
     @property
     def n_planned(self) -> int:
@@ -124,6 +132,7 @@ class Plan:
             "timings": self.timings,
             "primitives": [asdict(p) for p in self.primitives],
             "stance_names": self.stance_names,
+            "stance_refs": self.stance_refs,
         }
 
 
@@ -160,5 +169,53 @@ def load_plan(path: Path | str) -> Plan:
         stance_names=summary["stance_names"],
         timings=summary["timings"],
         attempts=summary["attempts"],
+        stance_refs=summary.get("stance_refs"),
         **arrays,
     )
+
+
+def stance_refs_of(model: mujoco.MjModel, stances: Stance) -> dict[str, list[list[str]]]:
+    """The names of the bodies and world geoms ``stances`` (stacked) index in ``model``."""
+    body = [[model.body(int(b)).name for b in row] for row in np.asarray(stances.body_id)]
+    geom = [
+        [model.geom(int(g)).name if int(g) != NO_GEOM else "" for g in row]
+        for row in np.asarray(stances.env_geom)
+    ]
+    return {"body": body, "env_geom": geom}
+
+
+def stances_in(plan: Plan, model: mujoco.MjModel) -> Plan:
+    """``plan`` with its stances' body and world geom indices those of ``model``, by name.
+
+    A plan keeps indices into the model it was planned in; a physics or viewer model of another
+    build (another version of the robot model, another order of geoms) has its own. Plans
+    saved without names (``stance_refs`` None), and plans whose indices are already
+    ``model``'s, are returned as they are (the same object).
+
+    Raises:
+        SpecError: A name the plan refers to is not in ``model``.
+    """
+    refs = plan.stance_refs
+    if refs is None:
+        return plan
+
+    def ids(kind: str, names: list[list[str]], old: np.ndarray) -> np.ndarray:
+        out = np.array(old, copy=True)
+        for s, row in enumerate(names):
+            for limb, name in enumerate(row):
+                if not name:
+                    continue
+                found = mujoco.mj_name2id(model, getattr(mujoco.mjtObj, f"mjOBJ_{kind}"), name)
+                if found < 0:
+                    raise field_error(
+                        SpecError, f"plan.stance_refs.{kind.lower()}", name, "a name in the model"
+                    )
+                out[s, limb] = found
+        return out
+
+    body = ids("BODY", refs["body"], plan.stances.body_id)
+    geom = ids("GEOM", refs["env_geom"], plan.stances.env_geom)
+    same = np.array_equal(body, plan.stances.body_id)
+    if same and np.array_equal(geom, plan.stances.env_geom):
+        return plan  # the model the plan was made in, or one of the same build
+    return replace(plan, stances=plan.stances._replace(body_id=body, env_geom=geom))

@@ -35,7 +35,7 @@ from ladderjax.ladder.spec import LadderSpec
 from ladderjax.planner.descent import PlannerSettings
 from ladderjax.planner.holdspec import HoldSpec, free_stance, stance_of, to_hold
 from ladderjax.planner.ik import IKWeights, ik_step, make_ik_context
-from ladderjax.planner.plan import Plan, PrimitiveStatus, load_plan, save_plan
+from ladderjax.planner.plan import Plan, PrimitiveStatus, load_plan, save_plan, stance_refs_of
 from ladderjax.planner.run import build_setup, plan_all
 from ladderjax.robot.names import foot_site
 from ladderjax.scene import scene_spec
@@ -88,6 +88,7 @@ def make_hold(start: Plan) -> Plan:
     for _ in range(HOLD_IK_ITERS):
         q = step(q)
     q = np.asarray(q)
+    stacked = stack_stances([stance])
     return Plan(
         ladder=dataclasses.asdict(LADDER),
         variant=dataclasses.asdict(HardwareVariant()),
@@ -100,10 +101,11 @@ def make_hold(start: Plan) -> Plan:
         primitive_id=np.array([-1, 0], dtype=np.int32),
         forces_n=np.zeros((2, 16, 3)),
         torques_nm=np.zeros((2, 27)),
-        stances=stack_stances([stance]),
+        stances=stacked,
         stance_names=["leaning back: hands on rung 2, feet on the floor"],
         timings={},
         attempts=0,
+        stance_refs=stance_refs_of(model, stacked),
     )
 
 
