@@ -138,7 +138,7 @@ def _cmd_validate(args: argparse.Namespace) -> int:
     if args.rrd_stride < 1:
         raise field_error(ConfigError, "--rrd-stride", args.rrd_stride, "an integer >= 1")
     plan = load_plan(path)
-    settings = PhysicsSettings(friction=args.friction)
+    settings = PhysicsSettings(friction=args.friction, torque_feedforward=args.feedforward)
     # validate_plan's own steps, keeping the rollout for the recording.
     rows = rollout_plans([plan], None, settings, backend=args.backend, threads=args.threads)
     rollout = rows[0][0]
@@ -236,6 +236,7 @@ def _check_flags(args: argparse.Namespace) -> None:
     for flag, value in (
         ("--physics-backend", args.physics_backend),
         ("--physics-threads", args.physics_threads),
+        ("--physics-feedforward", args.physics_feedforward or None),
     ):
         if value is not None and not args.validate:
             raise field_error(ConfigError, flag, value, "it only with --validate")
@@ -294,7 +295,8 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         import_ray()  # a missing Ray is one line, before anything is loaded
         execution["address"] = args.address
     if args.validate:
-        physics = SweepPhysics(PhysicsSettings(), args.physics_backend or "mujoco")
+        rollout = PhysicsSettings(torque_feedforward=args.physics_feedforward)
+        physics = SweepPhysics(rollout, args.physics_backend or "mujoco")
         threads = args.physics_threads or _cpu_count()
         execution["physics_threads"] = threads
     spec = load_sweep(
@@ -405,6 +407,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--backend", choices=["mujoco", "mjx"], default="mujoco")
     p.add_argument("--friction", type=float, default=2.0, help="friction of every contact")
     p.add_argument("--threads", type=int, default=1, help="MuJoCo C rollout threads")
+    p.add_argument(
+        "--feedforward",
+        action="store_true",
+        help="feed the plan's joint torques forward through the servo targets (no sag)",
+    )
     p.add_argument("--rrd", type=Path, default=None, help="also write a rerun recording here")
     p.add_argument("--rrd-stride", type=int, default=1, help="record every n-th rollout state")
     p.set_defaults(func=_cmd_validate)
@@ -508,6 +515,11 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         metavar="N",
         help="MuJoCo C rollout threads of --validate (default: the CPU cores)",
+    )
+    p.add_argument(
+        "--physics-feedforward",
+        action="store_true",
+        help="--validate with the plans' joint torques fed forward through the servo targets",
     )
     p.add_argument(
         "--devices",

@@ -308,6 +308,10 @@ def test_validate_command(capsys) -> None:
     assert main(["validate", str(plan)]) == 0
     out = capsys.readouterr().out
     assert "1/1 planned primitives completed" in out and "placeHands" in out
+    # --feedforward reaches the rollout: the servos hold other poses, so the reach errors differ.
+    assert main(["validate", str(plan), "--feedforward"]) == 0
+    fed = capsys.readouterr().out
+    assert "1/1 planned primitives completed" in fed and fed != out
     assert main(["validate", "no/such/plan.json"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "PLAN" in err[0] and "no/such/plan.json" in err[0]

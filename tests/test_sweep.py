@@ -365,6 +365,12 @@ BAD_INPUTS = [
         ["--physics-backend = 'mjx'", "--validate"],
     ),
     (
+        "feed-forward without --validate",
+        None,
+        ["--physics-feedforward"],
+        ["--physics-feedforward = True", "--validate"],
+    ),
+    (
         "physics threads 0",
         None,
         ["--validate", "--physics-threads", "0"],
