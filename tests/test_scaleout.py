@@ -1,7 +1,7 @@
 """Scale-out of a sweep: sharded over local devices, and as Ray tasks (``ladderjax.sweep``).
 
-What is tested here, on 2 ladders x 2 variants x 1 seed with the tiny planner settings of
-``tests/test_sweep.py`` (4 samples, mount only, one attempt, a time limit that does not bind,
+What is tested here, on 2 ladders x 2 variants x 1 seed with the tiny inputs of
+``tests/sweep_inputs.py`` (4 samples, mount only, one attempt, a time limit that does not bind,
 so rows are deterministic); the reference is the local backend on one device:
 
 - with ``XLA_FLAGS=--xla_force_host_platform_device_count=4`` (a subprocess), ``--devices all``
@@ -32,9 +32,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+import sweep_inputs
+from sweep_inputs import TIMING_COLUMNS, TINY_SETTINGS, write_inputs
 
 from ladderjax.cli import main
-from ladderjax.planner.descent import PlannerSettings
 from ladderjax.planner.plan import Plan, load_plan
 from ladderjax.report.table import read_results
 from ladderjax.sweep import SweepProblem, load_sweep
@@ -42,28 +43,13 @@ from ladderjax.sweep.devices import cpu_device_limit
 from ladderjax.sweep.ray_backend import ChunkJob, run_chunk, run_sweep_ray
 from ladderjax.sweep.store import chunk_path, committed_rows, plan_relpath
 
-GRID_YAML = "base: {n_rungs: 6}\nincline_deg: [90]\nrung_spacing_m: [0.30, 0.35]\n"
-HARDWARE_YAML = "variants:\n  - name: stock\n  - name: legpitch+10\n    leg_pitch_extra_deg: 10.0\n"
-TINY = ("--samples", "4", "--rungs", "0", "--max-attempts", "1", "--time-limit", "900")
-TINY += ("--batch", "16", "--seeds", "1", "--device", "cpu")
-TINY_SETTINGS = PlannerSettings(n_samples=4, time_limit_s=900.0, rungs=0, max_attempts=1)
+TINY = (*sweep_inputs.TINY, "--batch", "16", "--seeds", "1", "--device", "cpu")
 N_ROWS = 4  # 2 variants x 2 ladders x 1 seed
-TIMING_COLUMNS = ["plan_time_s"]
 FORCED_DEVICES = 4
 
 
 def sweep_args(inputs: Path, out: Path, *extra: str) -> list[str]:
-    return [
-        "sweep",
-        "--variants",
-        str(inputs / "hw.yaml"),
-        "--ladders",
-        str(inputs / "grid.yaml"),
-        "--out",
-        str(out),
-        *TINY,
-        *extra,
-    ]
+    return sweep_inputs.sweep_args(inputs, out, TINY, *extra)
 
 
 def untimed(table: pd.DataFrame) -> pd.DataFrame:
@@ -72,10 +58,7 @@ def untimed(table: pd.DataFrame) -> pd.DataFrame:
 
 @pytest.fixture(scope="module")
 def inputs(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    folder = tmp_path_factory.mktemp("inputs")
-    (folder / "grid.yaml").write_text(GRID_YAML)
-    (folder / "hw.yaml").write_text(HARDWARE_YAML)
-    return folder
+    return write_inputs(tmp_path_factory.mktemp("inputs"))
 
 
 @pytest.fixture(scope="module")

@@ -42,10 +42,11 @@ from pathlib import Path
 import jax
 import pandas as pd
 import pytest
+import sweep_inputs
+from sweep_inputs import GRID_YAML, TIMING_COLUMNS, TINY_SETTINGS, write_inputs
 
 from ladderjax.cli import main
 from ladderjax.physics import validate_plan
-from ladderjax.planner.descent import PlannerSettings
 from ladderjax.planner.plan import Plan, PrimitiveStatus, load_plan
 from ladderjax.report.table import NO_PLAN, PHYSICS_COLUMNS, read_results
 from ladderjax.sweep import (
@@ -63,36 +64,17 @@ from ladderjax.sweep import (
 from ladderjax.sweep.store import plan_relpath
 
 ROOT = Path(__file__).resolve().parents[1]
-GRID_YAML = "base: {n_rungs: 6}\nincline_deg: [90]\nrung_spacing_m: [0.30, 0.35]\n"
-HARDWARE_YAML = "variants:\n  - name: stock\n  - name: legpitch+10\n    leg_pitch_extra_deg: 10.0\n"
-# Tiny and deterministic: the time limit never binds, max_attempts bounds the work.
-TINY = ("--samples", "4", "--rungs", "0", "--max-attempts", "1", "--time-limit", "900")
-TINY += ("--batch", "16", "--seeds", "2")
-TINY_SETTINGS = PlannerSettings(n_samples=4, time_limit_s=900.0, rungs=0, max_attempts=1)
+TINY = (*sweep_inputs.TINY, "--batch", "16", "--seeds", "2")
 N_ROWS = 8  # 2 variants x 2 ladders x 2 seeds
-TIMING_COLUMNS = ["plan_time_s"]
 
 
 def sweep_args(inputs: Path, out: Path, *extra: str) -> list[str]:
-    return [
-        "sweep",
-        "--variants",
-        str(inputs / "hw.yaml"),
-        "--ladders",
-        str(inputs / "grid.yaml"),
-        "--out",
-        str(out),
-        *TINY,
-        *extra,
-    ]
+    return sweep_inputs.sweep_args(inputs, out, TINY, *extra)
 
 
 @pytest.fixture(scope="module")
 def inputs(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    folder = tmp_path_factory.mktemp("inputs")
-    (folder / "grid.yaml").write_text(GRID_YAML)
-    (folder / "hw.yaml").write_text(HARDWARE_YAML)
-    return folder
+    return write_inputs(tmp_path_factory.mktemp("inputs"))
 
 
 @pytest.fixture(scope="module")
