@@ -30,13 +30,13 @@ import jax.numpy as jnp
 import mujoco
 import numpy as np
 from jax import lax
-from jax.sharding import Mesh, NamedSharding
-from jax.sharding import PartitionSpec as P
+from jax.sharding import Mesh
 from mujoco import mjx
 
 from ladderjax.physics.schedule import Schedule, interpolate, pad_schedule
 from ladderjax.physics.settings import PhysicsSettings
 from ladderjax.physics.trajectory import Trajectory, n_steps
+from ladderjax.sharding import axis_mesh, replicated_and_split
 from ladderjax.variants.stack import stack_models
 
 if TYPE_CHECKING:
@@ -90,13 +90,6 @@ def _select(model: mjx.Model, axes: tuple[int | None, ...], idx: jax.Array) -> m
 LANE_AXIS = "lanes"
 
 
-def lane_mesh(devices: Sequence[Device] | None) -> Mesh | None:
-    """A 1-D mesh (axis :data:`LANE_AXIS`) over ``devices``; ``None`` for none or one."""
-    if devices is None or len(devices) <= 1:
-        return None
-    return Mesh(np.asarray(list(devices), dtype=object), (LANE_AXIS,))
-
-
 # Devices an enclosing ``sharded_lanes`` block gives rollout_mjx calls that name none.
 _LANE_DEVICES: contextvars.ContextVar[tuple[Device, ...] | None] = contextvars.ContextVar(
     "lane_devices", default=None
@@ -112,11 +105,6 @@ def sharded_lanes(devices: Sequence[Device] | None) -> Iterator[None]:
         yield
     finally:
         _LANE_DEVICES.reset(token)
-
-
-def _shardings(mesh: Mesh) -> tuple[NamedSharding, NamedSharding]:
-    """(replicated, split along the lanes) on ``mesh``."""
-    return NamedSharding(mesh, P()), NamedSharding(mesh, P(mesh.axis_names[0]))
 
 
 _PROGRAMS: dict[Any, Callable[..., Any]] = {}
@@ -154,7 +142,7 @@ def _program(axes: Any, n_records: int, every: int, mesh: Mesh | None) -> Callab
         if mesh is None:
             _PROGRAMS[key] = jax.jit(batched)
         else:
-            rep, rows = _shardings(mesh)
+            rep, rows = replicated_and_split(mesh)
             _PROGRAMS[key] = jax.jit(
                 batched, in_shardings=(rep, rows, rows, rows, rows, rows), out_shardings=rows
             )
@@ -206,7 +194,7 @@ def rollout_mjx(
             f"models, schedules, qpos0 have lengths {n_lanes}, {len(schedules)}, "
             f"{len(qpos0)}; expected one of each per rollout (and at least one)"
         )
-    mesh = lane_mesh(devices if devices is not None else _LANE_DEVICES.get())
+    mesh = axis_mesh(devices if devices is not None else _LANE_DEVICES.get(), LANE_AXIS)
     if mesh is not None:  # pad the lanes to a multiple of the devices with copies of lane 0
         extra = -n_lanes % mesh.size
         models = [*models, *[models[0]] * extra]
@@ -237,7 +225,7 @@ def rollout_mjx(
     idx = jnp.asarray(lane_model)
     args = (stacked.model, idx, d, step, tk, ck)
     if mesh is not None:
-        rep, rows = _shardings(mesh)
+        rep, rows = replicated_and_split(mesh)
         args = jax.device_put(args, (rep, rows, rows, rows, rows, rows))
     model, idx, d, step, tk, ck = args
     compiled, compile_s = _compiled(program, args)

@@ -36,13 +36,12 @@ from typing import TYPE_CHECKING, Literal, NamedTuple
 import jax
 import jax.numpy as jnp
 import numpy as np
-from jax.sharding import Mesh, NamedSharding
-from jax.sharding import PartitionSpec as P
 from mujoco import mjx
 
 from ladderjax.feasibility.check import CheckContext, Reason, check
 from ladderjax.feasibility.holds import LIMBS, MAX_CONTACTS, Stance
 from ladderjax.planner.ik import IKContext, IKWeights, solve_ik
+from ladderjax.sharding import axis_mesh, replicated_and_split
 from ladderjax.variants.stack import StackedModel
 
 if TYPE_CHECKING:
@@ -132,13 +131,6 @@ def _gather(stacked: StackedModel, lane: jax.Array) -> mjx.Model:
     )
 
 
-def batch_mesh(devices: Sequence[Device] | None) -> Mesh | None:
-    """A 1-D mesh (axis :data:`BATCH_AXIS`) over ``devices``; ``None`` for none or one."""
-    if devices is None or len(devices) <= 1:
-        return None
-    return Mesh(np.asarray(list(devices), dtype=object), (BATCH_AXIS,))
-
-
 def _worst(f) -> jax.Array:
     return jnp.select(
         [
@@ -180,7 +172,7 @@ class Engine:
         stacked, ctx, ictx = self.stacked, self.ctx, self.ictx
         axes = stacked.in_axes
         w, wr = self.weights, self.retract_weights
-        mesh = batch_mesh(self.devices)
+        mesh = axis_mesh(self.devices, BATCH_AXIS)
         self.n_devices = 1 if mesh is None else mesh.size
         self.padded_batch = -(-self.batch // self.n_devices) * self.n_devices
 
@@ -217,7 +209,7 @@ class Engine:
                 # Samples (lane and every per-sample argument) split over the devices; the
                 # model and the static scalars on every device; results stay split until the
                 # host gathers them.
-                rep, rows = NamedSharding(mesh, P()), NamedSharding(mesh, P(BATCH_AXIS))
+                rep, rows = replicated_and_split(mesh)
                 shardings = (rep, rows, *([rows] * n_rows), *([rep] * n_static))
                 jitted = jax.jit(run, in_shardings=shardings, out_shardings=rows)
                 model = jax.device_put(stacked.model, rep)
