@@ -152,11 +152,16 @@ def main() -> None:
         _write(args.json, report)
 
     configs = [("all", model_settings.solver_iterations), *args.configs]
+
+    def c_settings(contacts: str, iters: int, horizon_s: float | None) -> PhysicsSettings:
+        """MuJoCo C's settings: the CPU default for the first config, else the fast ones."""
+        if (contacts, iters) == configs[0]:
+            return dataclasses.replace(model_settings, horizon_s=horizon_s)
+        return fast_settings(contacts, iters, horizon_s=horizon_s)
+
     for contacts, iters in configs:
         cfg = f"{contacts}:{iters}"
-        settings = fast_settings(contacts, iters, horizon_s=args.c_horizon)
-        if (contacts, iters) == configs[0]:
-            settings = dataclasses.replace(model_settings, horizon_s=args.c_horizon)
+        settings = c_settings(contacts, iters, args.c_horizon)
         record(
             f"mujoco x{args.c_threads}",
             cfg,
@@ -179,9 +184,10 @@ def main() -> None:
     walls: dict[str, float] = {}
     for engine in ("mujoco", "mjx"):
         for contacts, iters in configs if engine == "mujoco" else args.configs:
-            settings = fast_settings(contacts, iters)
-            if (contacts, iters) == configs[0]:
-                settings = model_settings
+            if engine == "mujoco":
+                settings = c_settings(contacts, iters, None)
+            else:
+                settings = fast_settings(contacts, iters)
             t0 = time.perf_counter()
             outs = validate_chunk(plans, SweepPhysics(settings, engine), threads=args.c_threads)  # type: ignore[arg-type]
             key = f"{'C' if engine == 'mujoco' else 'MJX'} {contacts}:{iters}"
