@@ -8,25 +8,32 @@ Commands:
               optionally a rerun recording.
     report    Heatmaps, failure attribution and summary.md of a results table.
     sweep     Plan every (hardware variant, ladder, seed) of a grid into a results table.
+    validate  Roll a plan out in physics and say what happened.
+
+Every command checks its flags and files first: a bad one is one line naming it (status 2).
+``python -m ladderjax`` runs the same command line.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
+from typing import NoReturn
 
-from ladderjax.errors import ConfigError, LadderjaxError, field_error
+from ladderjax.errors import ConfigError, LadderjaxError, SpecError, field_error
+from ladderjax.planner.budget import DEFAULT_ATTEMPTS
 
 DEFAULT_VARIANTS = Path("configs/hardware.yaml")
 DEFAULT_LADDERS = Path("sweeps/default.yaml")
 # The default sweep's planner settings: small, so that it finishes in minutes on a 2-core CPU
 # (the paper's are 50 samples and a 60 s cutoff).
 SWEEP_SAMPLES = 8
-SWEEP_TIME_LIMIT_S = 60.0
+SWEEP_TIME_LIMIT_S = None  # no wall-clock cutoff: --max-attempts is the budget
 SWEEP_MAX_ATTEMPTS = 2
 SWEEP_BATCH = 32
 PLAN_BATCH = 64
@@ -81,17 +88,58 @@ def _cmd_export(args: argparse.Namespace) -> int:
     return 0
 
 
-def _cmd_plan(args: argparse.Namespace) -> int:
-    import jax
+def _check_at_least(flags: Sequence[tuple[str, int | None, int]]) -> None:
+    """Each ``(flag, value, lo)``: an integer flag given (not None) is at least ``lo``."""
+    for flag, value, lo in flags:
+        if value is not None and value < lo:
+            raise field_error(ConfigError, flag, value, f"an integer >= {lo}")
 
-    # The equilibrium LP runs in float64 (set here, in the command, not at import time).
-    jax.config.update("jax_enable_x64", True)
+
+def _check_time_limit(value: float | None) -> None:
+    """``--time-limit``: absent (no cutoff) or a finite number of seconds > 0. NaN would never
+    stop (``elapsed > nan`` is False), and inf means no cutoff, which is the flag left out."""
+    if value is not None and not (math.isfinite(value) and value > 0):
+        raise field_error(
+            ConfigError, "--time-limit", value, "a finite number of seconds > 0 (or no flag)"
+        )
+
+
+def _check_planner_flags(args: argparse.Namespace) -> None:
+    """The planner flags ``plan`` and ``sweep`` share, checked before any setup work."""
+    _check_at_least(
+        (
+            ("--samples", args.samples, 1),
+            ("--rungs", args.rungs, 0),
+            ("--max-attempts", args.max_attempts, 1),
+            ("--batch", args.batch, 1),
+        )
+    )
+    _check_time_limit(args.time_limit)
+
+
+def _cmd_plan(args: argparse.Namespace) -> int:
+    _check_planner_flags(args)
+    _check_at_least((("--seed", args.seed, 0), ("--rrd-stride", args.rrd_stride, 1)))
     from ladderjax.config import load_hardware
     from ladderjax.ladder.spec import LadderSpec
     from ladderjax.planner.descent import PlannerSettings
-    from ladderjax.planner.plan import save_plan
-    from ladderjax.planner.run import build_setup, plan_all
+    from ladderjax.sweep.grid import check_settings
 
+    try:
+        ladder = LadderSpec(incline_deg=args.incline, rung_spacing_m=args.spacing)
+    except LadderjaxError as e:
+        raise ConfigError(f"--incline/--spacing: {e}") from None
+    settings = PlannerSettings(
+        n_samples=args.samples,
+        time_limit_s=args.time_limit,
+        rungs=args.rungs,
+        seed=args.seed,
+        max_attempts=args.max_attempts,
+    )
+    check_settings(settings)
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise field_error(ConfigError, "--out", str(out), "a folder (this is a file)")
     hardware = load_hardware(args.variants)
     variants = [v for v in hardware.variants if v.name == args.variant]
     if not variants:
@@ -99,16 +147,18 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         raise field_error(
             ConfigError, "--variant", args.variant, f"one of {names}", str(args.variants)
         )
-    ladder = LadderSpec(incline_deg=args.incline, rung_spacing_m=args.spacing)
-    settings = PlannerSettings(
-        n_samples=args.samples, time_limit_s=args.time_limit, rungs=args.rungs, seed=args.seed
-    )
+    import jax
+
+    # The equilibrium LP runs in float64 (set here, in the command, not at import time).
+    jax.config.update("jax_enable_x64", True)
+    from ladderjax.planner.plan import save_plan
+    from ladderjax.planner.run import build_setup, plan_all
+
     try:
         setup = build_setup([ladder], variants, settings, batch=_batch(args, PLAN_BATCH))
     except ValueError as e:
         raise ConfigError(str(e)) from e
     (plan,) = plan_all(setup, settings, mode=args.mode)
-    out = Path(args.out)
     npz, js = save_plan(plan, out / "plan")
     print(
         f"{variants[0].name} on {ladder.label}: {plan.n_planned}/{len(plan.primitives)} "
@@ -130,17 +180,22 @@ def _cmd_validate(args: argparse.Namespace) -> int:
     from ladderjax.physics import PhysicsSettings, rollout_plans
     from ladderjax.planner.plan import load_plan
 
+    _check_at_least((("--threads", args.threads, 1), ("--rrd-stride", args.rrd_stride, 1)))
+    try:
+        settings = PhysicsSettings(friction=args.friction, torque_feedforward=args.feedforward)
+    except LadderjaxError as e:
+        raise ConfigError(f"--friction: {e}") from None
     path = Path(args.plan)
     if path.is_dir():
         path = path / "plan.json"
     if not path.exists():
         raise field_error(ConfigError, "PLAN", str(args.plan), "a plan .json or its folder")
-    if args.rrd_stride < 1:
-        raise field_error(ConfigError, "--rrd-stride", args.rrd_stride, "an integer >= 1")
     plan = load_plan(path)
-    settings = PhysicsSettings(friction=args.friction, torque_feedforward=args.feedforward)
     # validate_plan's own steps, keeping the rollout for the recording.
-    rows = rollout_plans([plan], None, settings, backend=args.backend, threads=args.threads)
+    try:
+        rows = rollout_plans([plan], None, settings, backend=args.backend, threads=args.threads)
+    except SpecError as e:  # the plan does not fit the model (its width, its stance ids)
+        raise ConfigError(f"{path}: {e}") from None
     rollout = rows[0][0]
     out = rollout.measure(settings)
     verdict = "completed" if out.success else f"failed: {out.reason}"
@@ -162,7 +217,8 @@ def _cmd_validate(args: argparse.Namespace) -> int:
 
 
 def _cmd_report(args: argparse.Namespace) -> int:
-    from ladderjax.report import write_report
+    from ladderjax.report import read_results, write_report
+    from ladderjax.report.table import variant_order
 
     results = Path(args.results)
     if results.is_dir():
@@ -173,11 +229,19 @@ def _cmd_report(args: argparse.Namespace) -> int:
             )
         results = found[0]
     out = args.out if args.out is not None else results.parent / "report"
+    if out.exists() and not out.is_dir():
+        raise field_error(ConfigError, "--out", str(out), "a folder (this is a file)")
+    # The table is checked (schema, ranges) before anything is written.
+    variants = variant_order(read_results(results))
+    if args.baseline is not None and args.baseline not in variants:
+        raise field_error(
+            ConfigError, "--baseline", args.baseline, f"a variant of the table: {variants}"
+        )
     paths = write_report(
         results,
         out,
         difference=False if args.no_difference else None,
-        baseline=args.baseline,
+        baseline="stock" if args.baseline is None else args.baseline,
         annotate=args.annotate,
     )
     for path in paths:
@@ -221,18 +285,8 @@ def _batch(args: argparse.Namespace, batched_default: int) -> int:
 
 
 def _check_flags(args: argparse.Namespace) -> None:
-    for flag, value, lo in (
-        ("--seeds", args.seeds, 1),
-        ("--chunk", args.chunk, 1),
-        ("--samples", args.samples, 1),
-        ("--rungs", args.rungs, 0),
-        ("--max-attempts", args.max_attempts, 1),
-        ("--batch", args.batch, 1),
-    ):
-        if value < lo:
-            raise field_error(ConfigError, flag, value, f"an integer >= {lo}")
-    if not args.time_limit > 0:
-        raise field_error(ConfigError, "--time-limit", args.time_limit, "a number > 0")
+    _check_at_least((("--seeds", args.seeds, 1), ("--chunk", args.chunk, 1)))
+    _check_planner_flags(args)
     for flag, value in (
         ("--physics-backend", args.physics_backend),
         ("--physics-threads", args.physics_threads),
@@ -364,9 +418,16 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     return 0
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with its errors on one line (its own print the usage first), status 2."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: error: {' '.join(message.split())} (see {self.prog} -h)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``ladderjax`` command."""
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="ladderjax",
         description="Can this humanoid climb this ladder, and which hardware change would let it?",
     )
@@ -390,7 +451,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--rungs", type=int, default=1, help="climbing cycles after mounting (1: all 7)")
     p.add_argument("--seed", type=int, default=0, help="random seed")
     p.add_argument("--samples", type=int, default=50, help="samples per inner step (paper: 50)")
-    p.add_argument("--time-limit", type=float, default=60.0, help="wall-clock cutoff, s")
+    p.add_argument(
+        "--max-attempts",
+        type=int,
+        default=DEFAULT_ATTEMPTS,
+        help="work budget: restarts from the top (default %(default)s)",
+    )
+    p.add_argument(
+        "--time-limit",
+        type=float,
+        default=None,
+        help="optional wall-clock cutoff, s (default: none; the work budget bounds the run)",
+    )
     p.add_argument("--mode", choices=["batched", "sequential"], default="batched")
     p.add_argument(
         "--batch",
@@ -423,7 +495,11 @@ def build_parser() -> argparse.ArgumentParser:
         help="sweep folder holding results.parquet (or results.csv), or the file itself",
     )
     p.add_argument("--out", type=Path, default=None, help="report folder (default: beside it)")
-    p.add_argument("--baseline", default="stock", help="variant the difference heatmaps subtract")
+    p.add_argument(
+        "--baseline",
+        default=None,
+        help="variant the difference heatmaps subtract (default: stock, when in the table)",
+    )
     p.add_argument("--no-difference", action="store_true", help="omit the difference heatmaps")
     p.add_argument("--annotate", action="store_true", help="write each heatmap cell's value")
     p.set_defaults(func=_cmd_report)
@@ -480,7 +556,8 @@ def build_parser() -> argparse.ArgumentParser:
         "--time-limit",
         type=float,
         default=SWEEP_TIME_LIMIT_S,
-        help="cutoff per problem, s (default %(default)s)",
+        help="optional wall-clock cutoff per problem, s (default: none; --max-attempts is the "
+        "budget, so results do not depend on the machine's speed or load)",
     )
     p.add_argument(
         "--rungs", type=int, default=1, help="climbing cycles after mounting (1: all 7 primitives)"

@@ -39,6 +39,7 @@ _TOP_KEYS = ("description", "base", *AXES)
 _RANGE_KEYS = ("start", "stop", "step")
 _BASE_KEYS = tuple(f.name for f in dataclasses.fields(LadderSpec) if f.name not in AXES)
 _MAX_AXIS_VALUES = 100_000
+MAX_LADDERS = 100_000  # ladders of one grid (the paper's has 336); each is validated on load
 _DECIMALS = 9  # axis values are rounded to 1e-9
 
 
@@ -115,8 +116,8 @@ def load_grid(path: str | os.PathLike[str]) -> LadderGrid:
         ConfigError: The file cannot be read or parsed, has an unknown key (also inside ``base``,
             ``base.rung``, ``base.stringer`` or a range), a value of the wrong type, an empty axis,
             a range with ``step <= 0``, ``stop < start`` or a stop not a whole number of steps
-            from start, a repeated axis value, or an (incline, spacing) pair that is not a valid
-            ladder (the message names both values).
+            from start, a repeated axis value, more than :data:`MAX_LADDERS` ladders, or an
+            (incline, spacing) pair that is not a valid ladder (the message names both values).
     """
     where = os.fspath(path)
     top = check_keys(load_yaml(path), _TOP_KEYS, where)
@@ -137,6 +138,12 @@ def load_grid(path: str | os.PathLike[str]) -> LadderGrid:
                 f"{where}: missing required key {axis!r} (a list or {{start, stop, step}})"
             )
         axes[axis] = _parse_axis(top[axis], at_key(where, axis))
+    n_ladders = len(axes["incline_deg"]) * len(axes["rung_spacing_m"])
+    if n_ladders > MAX_LADDERS:
+        raise ConfigError(
+            f"{where}: {len(axes['incline_deg'])} inclines x {len(axes['rung_spacing_m'])} "
+            f"spacings = {n_ladders} ladders is not allowed; expected at most {MAX_LADDERS}"
+        )
     grid = LadderGrid(
         base=base,
         incline_deg=axes["incline_deg"],
@@ -193,13 +200,21 @@ def _parse_axis(raw: object, where: str) -> tuple[float, ...]:
     if isinstance(raw, list):
         if not raw:
             raise ConfigError(f"{where} = [] is not allowed; expected at least one value")
+        if len(raw) > _MAX_AXIS_VALUES:
+            raise ConfigError(
+                f"{where}: {len(raw)} values is not allowed; expected at most {_MAX_AXIS_VALUES}"
+            )
         values = tuple(convert(float, v, at_index(where, i)) for i, v in enumerate(raw))
+        first: dict[float, int] = {}
         for i, v in enumerate(values):
-            if values.index(v) != i:
+            if not math.isfinite(v):
+                raise ConfigError(f"{at_index(where, i)} = {v!r} is not allowed; expected finite")
+            if v in first:
                 raise ConfigError(
                     f"{at_index(where, i)} = {v!r} is not allowed; the value is already "
-                    f"given at [{values.index(v)}] (axis values must be distinct)"
+                    f"given at [{first[v]}] (axis values must be distinct)"
                 )
+            first[v] = i
         return values
     if not isinstance(raw, dict):
         raise ConfigError(

@@ -36,6 +36,7 @@ from ladderjax.variants.hardware import HardwareVariant
 _TOP_KEYS = ("description", "defaults", "variants")
 _VARIANT_KEYS = tuple(f.name for f in dataclasses.fields(HardwareVariant))
 _DEFAULT_KEYS = tuple(k for k in _VARIANT_KEYS if k != "name")
+MAX_VARIANTS = 1000  # variants of one file (a sweep builds a model per variant and ladder)
 
 
 @dataclass(frozen=True)
@@ -92,7 +93,8 @@ def load_hardware(path: str | os.PathLike[str]) -> HardwareConfig:
 
     Raises:
         ConfigError: The file cannot be read or parsed, has an unknown key, a value of the wrong
-            type or out of range, no variants, a variant without a name, or a repeated name.
+            type or out of range, no variants or more than :data:`MAX_VARIANTS`, a variant
+            without a name, or a repeated name.
     """
     where = os.fspath(path)
     top = check_keys(load_yaml(path), _TOP_KEYS, where)
@@ -110,6 +112,11 @@ def load_hardware(path: str | os.PathLike[str]) -> HardwareConfig:
         raise ConfigError(
             f"{variants_where} = {short_repr(items)} is not allowed; "
             "expected a non-empty list of variants (mappings with a name)"
+        )
+    if len(items) > MAX_VARIANTS:
+        raise ConfigError(
+            f"{variants_where}: {len(items)} variants is not allowed; expected at most "
+            f"{MAX_VARIANTS}"
         )
 
     variants: list[HardwareVariant] = []

@@ -15,6 +15,7 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import os
+import reprlib
 import types
 from collections.abc import Iterable, Mapping
 from pathlib import Path
@@ -47,9 +48,24 @@ def at_index(where: str, index: int) -> str:
     return f"{where}[{index}]" if ": " in where else f"{where}: [{index}]"
 
 
+# A bounded repr: it looks at a few items of a few levels only, so a value of any size (a long
+# list, a billion-laughs alias bomb of nested lists) is summarised in microseconds.
+_SHORT = reprlib.Repr()
+_SHORT.maxlevel = 3
+_SHORT.maxlist = _SHORT.maxtuple = _SHORT.maxset = _SHORT.maxdict = 6
+_SHORT.maxstring = _SHORT.maxother = _MAX_REPR
+_SHORT.maxlong = 40
+
+# Limits of a YAML document: nesting depth, nodes after expanding aliases, file size.
+MAX_DEPTH = 50
+MAX_NODES = 1_000_000
+MAX_BYTES = 256 * 1024  # a config is a few KB; PyYAML parses ~20k scalars a second
+
+
 def short_repr(value: object) -> str:
-    """``repr(value)`` on one line, shortened to about 80 characters."""
-    text = " ".join(repr(value).split())
+    """A repr of ``value`` on one line, shortened to about 80 characters (large or deeply
+    nested values are summarised, never repr'd in full)."""
+    text = " ".join(_SHORT.repr(value).split())
     return text if len(text) <= _MAX_REPR else text[: _MAX_REPR - 3] + "..."
 
 
@@ -58,8 +74,32 @@ def one_line(error: BaseException) -> str:
     return " ".join(str(error).split())
 
 
+class _LimitError(yaml.MarkedYAMLError):
+    """A document over one of the limits (depth, nodes after aliases)."""
+
+
 class _StrictLoader(yaml.SafeLoader):
-    """A safe loader that rejects a key given twice in one mapping (PyYAML keeps the last)."""
+    """A safe loader that rejects a key given twice in one mapping (PyYAML keeps the last) and
+    nesting deeper than :data:`MAX_DEPTH` (PyYAML composes recursively: 20000 nested lists
+    were a RecursionError of thousands of lines)."""
+
+    def __init__(self, stream: str) -> None:
+        super().__init__(stream)
+        self._depth = 0
+
+    def compose_node(self, parent: yaml.Node | None, index: object) -> yaml.Node | None:  # type: ignore[override]
+        self._depth += 1
+        try:
+            if self._depth > MAX_DEPTH:
+                raise _LimitError(
+                    None,
+                    None,
+                    f"nested deeper than {MAX_DEPTH} levels",
+                    self.peek_event().start_mark,
+                )
+            return super().compose_node(parent, index)  # pyright: ignore[reportArgumentType]
+        finally:
+            self._depth -= 1
 
     def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict[Any, Any]:  # type: ignore[override]
         seen: set[object] = set()
@@ -82,6 +122,54 @@ class _StrictLoader(yaml.SafeLoader):
         return super().construct_mapping(node, deep=deep)
 
 
+def _check_expansion(root: yaml.Node) -> None:
+    """Reject a document whose aliases expand it past :data:`MAX_NODES` nodes or
+    :data:`MAX_DEPTH` levels, or refer to themselves (iterative, memoised per node: an alias
+    bomb is measured, never expanded)."""
+    size: dict[int, int] = {}
+    depth: dict[int, int] = {}
+    on_path: set[int] = set()
+    stack: list[tuple[yaml.Node, bool]] = [(root, False)]
+    while stack:
+        node, done = stack.pop()
+        key = id(node)
+        children: list[yaml.Node] = []
+        if isinstance(node, yaml.SequenceNode):
+            children = list(node.value)
+        elif isinstance(node, yaml.MappingNode):
+            children = [n for pair in node.value for n in pair]
+        if done:
+            on_path.discard(key)
+            size[key] = 1 + sum(size[id(c)] for c in children)
+            depth[key] = 1 + max((depth[id(c)] for c in children), default=0)
+            if size[key] > MAX_NODES or depth[key] > MAX_DEPTH:
+                what = f"{MAX_NODES} nodes" if size[key] > MAX_NODES else f"{MAX_DEPTH} levels"
+                raise _LimitError(
+                    None, None, f"aliases expand the document past {what}", node.start_mark
+                )
+            continue
+        if key in size:
+            continue
+        if key in on_path:
+            raise _LimitError(None, None, "an alias refers to itself", node.start_mark)
+        on_path.add(key)
+        stack.append((node, True))
+        stack.extend((c, False) for c in children if id(c) not in size)
+
+
+def _compose_checked(text: str) -> object:
+    """Parse ``text`` with :class:`_StrictLoader`, checking the limits before constructing."""
+    loader = _StrictLoader(text)
+    try:
+        node = loader.get_single_node()
+        if node is None:
+            return None
+        _check_expansion(node)
+        return loader.construct_document(node)
+    finally:
+        loader.dispose()
+
+
 def load_yaml(path: str | os.PathLike[str]) -> object:
     """Read one YAML document.
 
@@ -92,12 +180,22 @@ def load_yaml(path: str | os.PathLike[str]) -> object:
         The parsed document (``None`` for an empty file).
 
     Raises:
-        ConfigError: The file is missing or unreadable, is not UTF-8, or is not valid YAML (the
-            message gives the line and column), or a mapping gives a key twice.
+        ConfigError: The file is missing, not a regular file (a FIFO would block), larger than
+            :data:`MAX_BYTES`, unreadable or not UTF-8; not valid YAML (the message gives the
+            line and column); a mapping gives a key twice; nested deeper than
+            :data:`MAX_DEPTH`; or its aliases expand it past :data:`MAX_NODES` nodes.
     """
     name = os.fspath(path)
+    file = Path(path)
     try:
-        text = Path(path).read_text(encoding="utf-8")
+        if file.exists() and not file.is_file():  # a folder, a FIFO (reading it blocks), a device
+            kind = "a folder" if file.is_dir() else "a FIFO, socket or device"
+            raise ConfigError(f"{name}: cannot read: {kind}, not a regular file")
+        if file.exists() and file.stat().st_size > MAX_BYTES:
+            raise ConfigError(
+                f"{name}: {file.stat().st_size} bytes; expected a YAML file of at most {MAX_BYTES}"
+            )
+        text = file.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise ConfigError(f"{name}: no such file") from None
     except UnicodeDecodeError as e:
@@ -105,7 +203,13 @@ def load_yaml(path: str | os.PathLike[str]) -> object:
     except OSError as e:
         raise ConfigError(f"{name}: cannot read: {e.strerror or one_line(e)}") from None
     try:
-        return yaml.load(text, Loader=_StrictLoader)  # a SafeLoader subclass
+        return _compose_checked(text)  # a SafeLoader subclass
+    except _LimitError as e:
+        mark = e.problem_mark
+        at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+        raise ConfigError(f"{name}: YAML over a limit{at}: {e.problem}") from None
+    except RecursionError:  # a limit above should come first; this is the backstop
+        raise ConfigError(f"{name}: YAML nested too deeply") from None
     except yaml.MarkedYAMLError as e:
         mark = e.problem_mark or e.context_mark
         at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""

@@ -31,6 +31,29 @@ from ladderjax.robot.names import BODY_JOINTS, ROOT_BODY, ROOT_JOINT, WRIST_BODY
 _ANKLE_ROLL_BODY = {"R": "Body_RAR", "L": "Body_LAR"}
 
 
+def exceeds(value: float, limit: float) -> bool:
+    """``value`` is over ``limit`` or not a number: a NaN measurement fails every threshold
+    (``nan > limit`` is False, which once let a NaN reach error pass as a hold made)."""
+    return not value <= limit
+
+
+def non_finite_field(plan: Plan) -> str | None:
+    """The first float array of ``plan`` (``qpos`` ... ``stances.rung_diameter_m``) holding a
+    NaN or an infinity, or ``None``: such a plan never validates as completed."""
+    arrays = {
+        "qpos": plan.qpos,
+        "t_s": plan.t_s,
+        "forces_n": plan.forces_n,
+        "torques_nm": plan.torques_nm,
+        **{f"stances.{k}": v for k, v in plan.stances._asdict().items()},
+    }
+    for name, value in arrays.items():
+        a = np.asarray(value)
+        if a.dtype.kind in "fc" and not np.isfinite(a).all():
+            return name
+    return None
+
+
 def limb_bodies(model: mujoco.MjModel) -> np.ndarray:
     """(nbody,) limb index (``LIMBS`` order) of every body, -1 for the rest of the robot and the
     world."""
@@ -210,20 +233,22 @@ def _primitive(
     tilt = float(np.max(frames.torso_tilt_deg[sel]))
     unplanned = _merge_unplanned(model, frames, t, sel)
     reasons = []
-    if drop > th.fall_drop_m or tilt > th.fall_tilt_deg:
+    if exceeds(drop, th.fall_drop_m) or exceeds(tilt, th.fall_tilt_deg):
         reasons.append(f"fell (torso {drop:.3f} m low, tilted {tilt:.1f} deg)")
     reasons += [
         f"{limb} missed its hold by {e:.3f} m (> {th.reach_m} m)"
         for limb, e in reach.items()
-        if e > th.reach_m
+        if exceeds(e, th.reach_m)
     ]
     reasons += [
-        f"{limb} slipped {s:.3f} m (> {th.slip_m} m)" for limb, s in slip.items() if s > th.slip_m
+        f"{limb} slipped {s:.3f} m (> {th.slip_m} m)"
+        for limb, s in slip.items()
+        if exceeds(s, th.slip_m)
     ]
     reasons += [
         f"unplanned contact {u.robot_geom} / {u.world_geom} ({u.peak_force_n:.0f} N)"
         for u in unplanned
-        if u.peak_force_n > th.unplanned_force_n
+        if exceeds(u.peak_force_n, th.unplanned_force_n)
     ]
     return PrimitiveOutcome(
         name=status.name,
@@ -268,6 +293,11 @@ def outcome(
         _primitive(model, plan, schedule, traj, frames, p, th)
         for p in range(len(schedule.primitive_end_s))
     )
+    corrupt = non_finite_field(plan)
+    if corrupt is not None:
+        # Nothing of a corrupt plan counts as done, whatever the rollout made of it.
+        corrupt = f"the plan holds a non-finite value in {corrupt}"
+        prims = tuple(replace(po, completed=False, reason=po.reason or corrupt) for po in prims)
     completed = 0
     for po in prims:
         if not po.completed:
@@ -277,7 +307,10 @@ def outcome(
     diverged_at = float(t[~frames.finite][0]) if diverged else None
     drop = float(np.nanmax(frames.torso_drop_m)) if frames.finite.any() else float("nan")
     tilt = float(np.nanmax(frames.torso_tilt_deg)) if frames.finite.any() else float("nan")
-    fell = bool(drop > th.fall_drop_m or tilt > th.fall_tilt_deg)
+    # No finite record at all is divergence, not a fall.
+    fell = bool(frames.finite.any()) and (
+        exceeds(drop, th.fall_drop_m) or exceeds(tilt, th.fall_tilt_deg)
+    )
     body_acts = [model.actuator(n).id for n in BODY_JOINTS]
     limits = model.actuator_forcerange[body_acts, 1]
     peak_torque = np.abs(frames.torque_nm).max(axis=0)
@@ -295,6 +328,8 @@ def outcome(
         reason = f"simulated {t[-1]:.3f} s of the plan's {schedule.duration_s:.3f} s"
     elif fell:
         reason = f"fell (torso {drop:.3f} m low, tilted {tilt:.1f} deg)"
+    if corrupt is not None:
+        reason = reason or corrupt
     return Outcome(
         success=not reason,
         reason=reason,

@@ -21,6 +21,7 @@ import mujoco
 import numpy as np
 
 from ladderjax.errors import SpecError, field_error
+from ladderjax.feasibility.holds import NO_GEOM
 from ladderjax.ladder.spec import LadderSpec
 from ladderjax.physics.backend_mjx import rollout_mjx
 from ladderjax.physics.backend_mujoco import rollout_mujoco
@@ -48,6 +49,43 @@ def _check_plan(plan: Plan, i: int) -> None:
         raise field_error(SpecError, f"plans[{i}]", type(plan).__name__, "a Plan")
     if plan.qpos.ndim != 2 or plan.qpos.shape[0] < 1:
         raise field_error(SpecError, f"plans[{i}].qpos", plan.qpos.shape, "shape (T >= 1, nq)")
+    # The time axis and the indices are the plan's structure: without them there is nothing to
+    # execute. Non-finite values elsewhere are run and fail (metrics.non_finite_field).
+    n = plan.qpos.shape[0]
+    t = np.asarray(plan.t_s)
+    if t.shape != (n,) or not np.isfinite(t).all() or not bool(np.all(np.diff(t) > 0)):
+        shown = t.shape if t.shape != (n,) else "non-finite or not increasing"
+        raise field_error(
+            SpecError, f"plans[{i}].t_s", shown, f"({n},) finite, strictly increasing times"
+        )
+    n_stances = np.asarray(plan.stances.body_id).shape[0]
+    for name, ids, lo, hi in (
+        ("stance_id", plan.stance_id, 0, n_stances),
+        ("primitive_id", plan.primitive_id, -1, len(plan.primitives)),
+    ):
+        a = np.asarray(ids)
+        if a.shape != (n,) or a.dtype.kind not in "iu" or ((a < lo) | (a >= hi)).any():
+            raise field_error(
+                SpecError, f"plans[{i}].{name}", a.shape, f"({n},) integers in [{lo}, {hi - 1}]"
+            )
+
+
+def _check_in_model(plan: Plan, model: mujoco.MjModel) -> None:
+    """The plan's configurations and (mapped) stance indices fit the validation model."""
+    if plan.qpos.shape[1] != model.nq:
+        raise field_error(
+            SpecError, "plan.qpos", plan.qpos.shape, f"(T, {model.nq}): the robot model's nq"
+        )
+    for name, ids, lo, hi in (
+        ("body_id", plan.stances.body_id, 0, model.nbody),
+        ("env_geom", plan.stances.env_geom, NO_GEOM, model.ngeom),
+    ):
+        a = np.asarray(ids)
+        if ((a < lo) | (a >= hi)).any():
+            bad = int(a[(a < lo) | (a >= hi)][0])
+            raise field_error(
+                SpecError, f"plan.stances.{name}", bad, f"an index in [{lo}, {hi - 1}] of the model"
+            )
 
 
 class Rollout(NamedTuple):
@@ -125,6 +163,8 @@ def _run(
 ) -> list[Rollout]:
     # Plans index bodies and geoms of the model they were planned in: use this model's.
     lanes = [(stances_in(plan, m), variant, m) for plan, variant, m in lanes]
+    for plan, _, m in lanes:
+        _check_in_model(plan, m)
     models = [m for _, _, m in lanes]
     schedules = [build_schedule(m, plan, settings) for plan, _, m in lanes]
     qpos0 = [initial_qpos(plan.qpos[0], m) for plan, _, m in lanes]

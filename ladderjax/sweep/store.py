@@ -116,7 +116,8 @@ def prepare_dir(out: Path, inputs: Mapping[str, Any], record: Mapping[str, Any],
 
     Without ``resume`` the folder must be new or empty. With ``resume`` a folder holding a
     sweep's resolved config must hold the same inputs; a new or empty folder starts afresh.
-    Temporary files of a killed run are removed.
+    Temporary files of a killed run are removed; a folder holding nothing else (a run killed
+    while writing its resolved config) counts as empty, with or without ``resume``.
 
     Args:
         out: The results folder.
@@ -131,7 +132,11 @@ def prepare_dir(out: Path, inputs: Mapping[str, Any], record: Mapping[str, Any],
     """
     if out.exists() and not out.is_dir():
         raise _error(out, "--out is a file; expected a folder")
-    entries = sorted(p.name for p in out.iterdir()) if out.is_dir() else []
+    # A run killed while writing the resolved config leaves only its temporary file: that
+    # folder holds nothing (no config, no chunk) and is as good as an empty one.
+    entries = sorted(p.name for p in out.iterdir() if not _is_temporary(p)) if out.is_dir() else []
+    if not entries:
+        _remove_temporary(out)
     resolved = out / RESOLVED_JSON
     if entries and not resume:
         raise _error(
@@ -181,11 +186,16 @@ def _only(inputs: Any, key: str) -> Any:
     return {key: inputs[key]} if isinstance(inputs, dict) and key in inputs else inputs
 
 
+def _is_temporary(path: Path) -> bool:
+    """A file being written (or left by a killed writer): never read as results."""
+    return path.name.startswith(_TMP_PREFIX) and ".tmp" in path.name and path.is_file()
+
+
 def _remove_temporary(out: Path) -> None:
     for folder in (out, out / CHUNKS_DIR):
         if folder.is_dir():
             for p in folder.iterdir():
-                if p.name.startswith(_TMP_PREFIX) and ".tmp" in p.name and p.is_file():
+                if _is_temporary(p):
                     p.unlink()
 
 
