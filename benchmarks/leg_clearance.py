@@ -19,7 +19,7 @@ import numpy as np
 
 from ladderjax.config.grid import load_grid
 from ladderjax.config.hardware import load_hardware
-from ladderjax.planner import run
+from ladderjax.planner import seed_setup as run
 from ladderjax.planner.primitives import sequence
 from ladderjax.planner.sagittal import Search
 from ladderjax.scene import scene_spec

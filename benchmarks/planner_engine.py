@@ -31,9 +31,10 @@ def main() -> None:
         p = setup.problems[0]
         holds = {k: to_hold(p.model, p.ladder, k, h, 0.4) for k, h in p.holds[0].items()}
         land = {k: (touching(h) if k.endswith("hand") else h) for k, h in holds.items()}
-        q = _perturb(p, problem_rng(p, 0), p.seeds[0], batch, settings)
+        seed = p.seeds[0][0]
+        q = _perturb(p, problem_rng(p, 0), seed, batch, settings)
         req = request(p, stance_of(holds), (stance_of(land),), free_stance(), q,
-                       np.repeat(p.seeds[0][None], batch, 0), 40, "any", retract=False)  # fmt: skip
+                       np.repeat(seed[None], batch, 0), 40, "any", retract=False)  # fmt: skip
         t0 = time.perf_counter()
         setup.engine.evaluate(req)
         compile_s = time.perf_counter() - t0

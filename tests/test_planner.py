@@ -34,7 +34,7 @@ from ladderjax.planner.engine import empty_response
 from ladderjax.planner.holdspec import free_stance
 from ladderjax.planner.ik import IKWeights, _stance_residual, integrate, make_ik_context, solve_ik
 from ladderjax.planner.plan import load_plan, save_plan
-from ladderjax.planner.run import build_setup, plan_all
+from ladderjax.planner.run import build_setup, plan_all, warm_up
 from ladderjax.scene import scene_spec
 from ladderjax.variants.hardware import HardwareVariant
 
@@ -119,6 +119,7 @@ def unmountable():
 
 def test_unmountable_ladder_ends_with_an_honest_partial_count(unmountable, tmp_path) -> None:
     setup, settings = unmountable
+    warm_up(setup, settings)  # compile first: the cutoff bounds planning, not compilation
     t0 = time.perf_counter()
     (plan,) = plan_all(setup, settings)
     wall = time.perf_counter() - t0
@@ -126,7 +127,7 @@ def test_unmountable_ladder_ends_with_an_honest_partial_count(unmountable, tmp_p
     fail = plan.first_failure()
     assert fail is not None and fail.blocking and fail.stage
     assert sum(fail.reasons.values()) > 0 or fail.stage == "cutoff"
-    # The cutoff holds (one evaluation may run past it; compile time included).
+    # The cutoff holds (one evaluation may run past it on a loaded machine).
     assert wall < settings.time_limit_s + 120.0
     assert plan.attempts >= 1
     # Same seed, same outcome.
@@ -223,7 +224,7 @@ def test_start_pose_has_ready_hands_clear_of_the_ladder(incline_deg, spacing_m, 
     close ahead); oracle: MuJoCo's geom distances."""
     import mujoco
 
-    from ladderjax.planner import run
+    from ladderjax.planner import seed_setup as run
 
     ladder = LadderSpec(incline_deg=incline_deg, rung_spacing_m=spacing_m)
     m = scene_spec(ladder).spec.compile()

@@ -37,6 +37,7 @@ from ladderjax.report import (
     write_report,
     write_results,
 )
+from ladderjax.report.table import BLOCKING_CONSTRAINTS
 
 NOTEBOOK = Path(__file__).resolve().parents[1] / "notebooks" / "heatmaps.ipynb"
 
@@ -93,6 +94,7 @@ def _row(variant: str, i: int, j: int, n: int, seed: int = 0) -> dict[str, objec
         "blocking_stage": "destination" if constraint else "",
         "blocking_constraint": constraint,
         "blocking_detail": detail,
+        **{f"rejected_{c}": (3 + i if c == constraint else j) for c in BLOCKING_CONSTRAINTS},
         "plan_path": f"plans/{variant}_{i}_{j}_{seed}.npz",
     }
 

@@ -11,7 +11,7 @@ import pytest
 from ladderjax.feasibility.pairs import subtree_bodies
 from ladderjax.ladder.geometry import rung_points
 from ladderjax.ladder.spec import LadderSpec
-from ladderjax.planner import run
+from ladderjax.planner import seed_setup as run
 from ladderjax.planner.holdspec import HoldSpec
 from ladderjax.planner.sagittal import Search
 from ladderjax.robot.names import ROOT_BODY

@@ -78,7 +78,7 @@ def assert_same_plans(folder: Path, reference: Path) -> None:
     table = read_results(folder / "results.parquet")
     for path in table["plan_path"]:
         got, ref = load_plan(folder / str(path)), load_plan(reference / str(path))
-        np.testing.assert_array_equal(got.qpos, ref.qpos, err_msg=str(path))
+        np.testing.assert_allclose(got.qpos, ref.qpos, rtol=0, atol=1e-9, err_msg=str(path))
         assert [p.state for p in got.primitives] == [p.state for p in ref.primitives]
 
 

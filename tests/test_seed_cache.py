@@ -10,7 +10,8 @@ import pytest
 from ladderjax.ladder.spec import LadderSpec
 from ladderjax.planner import run, seed_cache
 from ladderjax.planner.descent import PlannerSettings
-from ladderjax.planner.run import build_setup, leg_geometry
+from ladderjax.planner.run import build_setup
+from ladderjax.planner.seed_setup import leg_geometry
 from ladderjax.variants.hardware import HardwareVariant
 
 LADDERS = (LadderSpec(incline_deg=75.0), LadderSpec(incline_deg=80.0, rung_spacing_m=0.3))
@@ -35,19 +36,37 @@ def test_keys_follow_every_input_and_the_code(monkeypatch) -> None:
     assert seed_cache.entry_key(LADDERS[0], (0.0, 0.0), 1) != key
 
 
-def test_fingerprint_changes_with_a_source_file(tmp_path, monkeypatch) -> None:
+def test_fingerprint_follows_the_seed_code_only(tmp_path, monkeypatch) -> None:
+    """An edit of a module the seed computation imports (directly or through another) starts
+    a fresh cache; an edit of a module it does not import keeps the entries."""
     pkg = tmp_path / "pkg"
-    pkg.mkdir()
+    (pkg / "planner").mkdir(parents=True)
+    (pkg / "planner" / "seed_setup.py").write_text("from ladderjax.planner.b import y\n")
+    (pkg / "planner" / "b.py").write_text("from ladderjax import a\ny = 1\n")
     (pkg / "a.py").write_text("x = 1\n")
+    (pkg / "planner" / "descent.py").write_text("z = 1\n")
     monkeypatch.setattr(seed_cache, "PACKAGE_DIR", pkg)
-    seed_cache.code_fingerprint.cache_clear()
-    try:
-        first = seed_cache.code_fingerprint()
-        (pkg / "a.py").write_text("x = 2\n")
+    assert [p.name for p in seed_cache.seed_sources()] == ["a.py", "b.py", "seed_setup.py"]
+
+    def fingerprint() -> str:
         seed_cache.code_fingerprint.cache_clear()
-        assert seed_cache.code_fingerprint() != first
+        return seed_cache.code_fingerprint()
+
+    try:
+        first = fingerprint()
+        (pkg / "planner" / "descent.py").write_text("z = 2\n")
+        assert fingerprint() == first
+        (pkg / "a.py").write_text("x = 2\n")
+        assert fingerprint() != first
     finally:
         seed_cache.code_fingerprint.cache_clear()
+
+
+def test_the_real_seed_code_is_followed() -> None:
+    names = {p.relative_to(seed_cache.PACKAGE_DIR).as_posix() for p in seed_cache.seed_sources()}
+    assert {"planner/seed_setup.py", "planner/seeds.py", "planner/sagittal.py"} <= names
+    assert {"robot/hubo.py", "ladder/build.py", "scene.py"} <= names
+    assert not names & {"planner/ik.py", "planner/descent.py", "planner/engine.py", "cli.py"}
 
 
 def test_folder_from_the_environment(tmp_path, monkeypatch) -> None:
@@ -76,7 +95,7 @@ def test_entries_round_trip_and_bad_entries_are_misses(tmp_path) -> None:
 
 
 class _FakeSeeds:
-    """Stands in for ``run._seed_job``: records its jobs, fails on a chosen call."""
+    """Stands in for ``run.seed_job``: records its jobs, fails on a chosen call."""
 
     def __init__(self, fail_at: int | None = None) -> None:
         self.jobs: list[tuple] = []
@@ -97,30 +116,30 @@ def _setup(folder, variants=(STOCK, LEGS, FINGERS)):
 def test_setups_compute_only_what_the_cache_lacks(tmp_path, monkeypatch) -> None:
     # Stock and fingers share the stock leg geometry: 2 ladders x 2 geometries = 4 seed sets.
     killed = _FakeSeeds(fail_at=3)
-    monkeypatch.setattr(run, "_seed_job", killed)
+    monkeypatch.setattr(run, "seed_job", killed)
     with pytest.raises(RuntimeError, match="killed"):
         _setup(tmp_path)
     assert len(list(tmp_path.glob("*.pkl"))) == 3  # each kept as it finished
 
     rest = _FakeSeeds()
-    monkeypatch.setattr(run, "_seed_job", rest)
+    monkeypatch.setattr(run, "seed_job", rest)
     setup = _setup(tmp_path)
     assert len(rest.jobs) == 1 and len(list(tmp_path.glob("*.pkl"))) == 4
     for p in setup.problems:
         assert p.q_start == f"q {p.ladder.label} {leg_geometry(p.variant)}"
 
     none = _FakeSeeds(fail_at=0)
-    monkeypatch.setattr(run, "_seed_job", none)
+    monkeypatch.setattr(run, "seed_job", none)
     again = _setup(tmp_path)
     assert [p.q_start for p in again.problems] == [p.q_start for p in setup.problems]
 
     # A new leg geometry computes its own seed sets only; no cache computes every one.
     knees = HardwareVariant(name="knees", shin_thickness_delta_m=-0.015)
     more = _FakeSeeds()
-    monkeypatch.setattr(run, "_seed_job", more)
+    monkeypatch.setattr(run, "seed_job", more)
     _setup(tmp_path, (STOCK, knees))
     assert sorted(job[1] for job in more.jobs) == [(0.0, -0.015)] * 2
     fresh = _FakeSeeds()
-    monkeypatch.setattr(run, "_seed_job", fresh)
+    monkeypatch.setattr(run, "seed_job", fresh)
     _setup(None, (STOCK, knees))
     assert len(fresh.jobs) == 4

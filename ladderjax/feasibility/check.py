@@ -36,30 +36,28 @@ from mujoco import mjx
 from ladderjax.feasibility.contact import ContactCheck, check_contacts
 from ladderjax.feasibility.distance import box_box_sat
 from ladderjax.feasibility.equilibrium import (
+    EquilibriumProblem,
     EquilibriumResult,
     equilibrium_problem,
     grip_cap_from_finger_torque,
     solve_equilibrium,
 )
-from ladderjax.feasibility.holds import LIMBS, MAX_CONTACTS, NO_GEOM, Stance, limb_side
-from ladderjax.feasibility.kinematics import kinematics, point_jacobian
+from ladderjax.feasibility.holds import LIMBS, MAX_CONTACTS, NO_GEOM, Stance
+from ladderjax.feasibility.kinematics import Kinematics, kinematics, point_jacobian
 from ladderjax.feasibility.limits import LimitCheck, check_limits, hinge_joints
 from ladderjax.feasibility.pairs import (
     GeomPairs,
     environment_pairs,
+    link_bodies,
     pair_distances,
     self_pairs,
-    subtree_bodies,
     world_geoms,
 )
 from ladderjax.robot.names import (
     BODY_JOINTS,
     FINGER_ACTUATORS,
-    FOOT_BODY,
-    HAND_BODY,
     ROOT_BODY,
     THUMB,
-    WRIST_BODY,
 )
 
 
@@ -148,14 +146,7 @@ def make_context(model: mujoco.MjModel, settings: CheckSettings | None = None) -
     ]
     limb_geoms = np.zeros((len(LIMBS), model.ngeom), dtype=bool)
     for i, limb in enumerate(LIMBS):
-        side = limb_side(limb)
-        if limb.endswith("hand"):
-            bodies = subtree_bodies(model, model.body(WRIST_BODY[side]).id)
-            bodies.add(model.body(HAND_BODY[side]).id)
-        else:
-            foot = model.body(FOOT_BODY[side]).id
-            bodies = {foot, int(model.body_parentid[foot])}
-        limb_geoms[i] = np.isin(model.geom_bodyid, sorted(bodies))
+        limb_geoms[i] = np.isin(model.geom_bodyid, sorted(link_bodies(model, limb)))
     return CheckContext(
         hinge_ids=hinge_ids,
         hinge_qpos_adr=hinge_adr,
@@ -232,6 +223,41 @@ def intended_pairs(ctx: CheckContext, stance: Stance) -> np.ndarray | jax.Array:
     return jnp.any(held & on_link & (stance.env_geom[:, None] != NO_GEOM), axis=0)
 
 
+def stance_equilibrium(
+    ctx: CheckContext,
+    m: mjx.Model,
+    kin: Kinematics,
+    stance: Stance,
+    robot_points_m: jax.Array,
+) -> EquilibriumProblem:
+    """The equilibrium + torque + grip LP of a configuration at a stance, as the check poses
+    it: forces act at the holds' world points, the Jacobians at the robot's points
+    ``robot_points_m`` (4, K, 3); the variant's torque limits and its fingers' grip cap."""
+    n_c = len(LIMBS) * MAX_CONTACTS
+    live = (stance.contact_mask & stance.active[:, None]).reshape(n_c)
+    robot_pts = robot_points_m.reshape(n_c, 3)
+    bodies = jnp.repeat(stance.body_id, MAX_CONTACTS)
+    jac = jax.vmap(lambda b, p: point_jacobian(m, kin, b, p))(bodies, robot_pts)  # (n_c, 3, nv)
+    torque_max = m.actuator_forcerange[ctx.act_actuator, 1]
+    finger_nm = m.actuator_forcerange[ctx.finger_actuator, 1].min(axis=1)  # (2,)
+    rung_d = jnp.asarray(stance.rung_diameter_m)[:2]  # left, right hand
+    grip_cap = grip_cap_from_finger_torque(finger_nm, ctx.finger_actuator.shape[1], rung_d)
+    return equilibrium_problem(
+        stance.point_world_m.reshape(n_c, 3),
+        stance.normal.reshape(n_c, 3),
+        stance.mu.reshape(n_c),
+        kin.com_m,
+        kin.mass_kg,
+        mask=live,
+        gravity_m_s2=m.opt.gravity,
+        grip_group=stance.grip_group.reshape(n_c),
+        grip_cap_n=grip_cap,
+        jac_act=jac[:, :, ctx.act_dof],
+        gravity_torque_act_nm=kin.qfrc_gravity[ctx.act_dof],
+        torque_max_nm=torque_max,
+    )
+
+
 def check(ctx: CheckContext, m: mjx.Model, stance: Stance, qpos: jax.Array) -> Feasibility:
     """Check one configuration at one stance for one model (see the module docstring).
 
@@ -257,30 +283,7 @@ def check(ctx: CheckContext, m: mjx.Model, stance: Stance, qpos: jax.Array) -> F
     self_d = pair_distances(m, kin.geom_xpos, kin.geom_xmat, ctx.self_pairs, fast)
     selfc = _collision(self_d, s.self_clearance_m)
 
-    # Equilibrium: forces act at the holds' world points; Jacobians at the robot points.
-    n_c = len(LIMBS) * MAX_CONTACTS
-    live = (stance.contact_mask & stance.active[:, None]).reshape(n_c)
-    robot_pts = contact.point_world_m.reshape(n_c, 3)
-    bodies = jnp.repeat(stance.body_id, MAX_CONTACTS)
-    jac = jax.vmap(lambda b, p: point_jacobian(m, kin, b, p))(bodies, robot_pts)  # (n_c, 3, nv)
-    torque_max = m.actuator_forcerange[ctx.act_actuator, 1]
-    finger_nm = m.actuator_forcerange[ctx.finger_actuator, 1].min(axis=1)  # (2,)
-    rung_d = jnp.asarray(stance.rung_diameter_m)[:2]  # left, right hand
-    grip_cap = grip_cap_from_finger_torque(finger_nm, ctx.finger_actuator.shape[1], rung_d)
-    problem = equilibrium_problem(
-        stance.point_world_m.reshape(n_c, 3),
-        stance.normal.reshape(n_c, 3),
-        stance.mu.reshape(n_c),
-        kin.com_m,
-        kin.mass_kg,
-        mask=live,
-        gravity_m_s2=m.opt.gravity,
-        grip_group=stance.grip_group.reshape(n_c),
-        grip_cap_n=grip_cap,
-        jac_act=jac[:, :, ctx.act_dof],
-        gravity_torque_act_nm=kin.qfrc_gravity[ctx.act_dof],
-        torque_max_nm=torque_max,
-    )
+    problem = stance_equilibrium(ctx, m, kin, stance, contact.point_world_m)
     eq = solve_equilibrium(problem, s.n_edges, s.lp_iters)
 
     finite = jnp.all(jnp.isfinite(qpos)) & jnp.isfinite(contact.margin) & jnp.isfinite(eq.margin)

@@ -221,15 +221,22 @@ def foot_on_rung(
     y_m: float,
     mu: float | None = None,
     prefix: str = "ladder",
+    toward_mid: float = 0.0,
 ) -> Hold:
-    """A foot standing on rung ``rung``: the ball of the foot on the rung's top (normal +z);
-    the sole level and the foot pointing at the ladder (+x)."""
+    """A foot standing on rung ``rung``: a point of the sole on the rung's top (normal +z), the
+    sole level and the foot pointing at the ladder (+x). The point is the ball of the foot
+    (``toward_mid = 0``), or ``toward_mid`` of the way from the ball to the mid-foot (1: the
+    mid-foot), which moves the foot over the rung toward the toes."""
+    if not 0.0 <= toward_mid <= 1.0:
+        raise ValueError(f"toward_mid = {toward_mid} is outside 0..1 (ball .. mid-foot)")
     pts, geom = _rung(model, ladder, rung, prefix)
-    body, mid_local, rot = _site_local(model, foot_site(side, "ball"))
+    body, ball_local, rot = _site_local(model, foot_site(side, "ball"))
+    _, mid_local, _ = _site_local(model, foot_site(side, "mid"))
+    point_local = ball_local + toward_mid * (mid_local - ball_local)
     return _rung_hold(
         body,
         rot,
-        [mid_local],
+        [point_local],
         [pts.top_m[rung] + np.array([0.0, y_m, 0.0])],
         [_Z],
         [NO_GRIP],

@@ -55,6 +55,8 @@ from ladderjax.robot.keyframe import KEYFRAME_NAME
 from ladderjax.robot.names import (
     FINGER_KEYS,
     FINGER_SEGMENTS,
+    FOOT_BODY,
+    HAND_BODY,
     ROOT_BODY,
     SIDES,
     WRIST_BODY,
@@ -138,6 +140,18 @@ def subtree_bodies(model: mujoco.MjModel, root: int) -> set[int]:
         if int(model.body_parentid[b]) in bodies:
             bodies.add(b)
     return bodies
+
+
+def link_bodies(model: mujoco.MjModel, limb: str) -> set[int]:
+    """Bodies of a limb's holding link, as a hold counts them: a hand's wrist pitch subtree
+    (housing, palm, fingers) and its palm body; a foot and its ankle roll body."""
+    side = "L" if limb.startswith("left") else "R"
+    if limb.endswith("hand"):
+        bodies = subtree_bodies(model, model.body(WRIST_BODY[side]).id)
+        bodies.add(model.body(HAND_BODY[side]).id)
+        return bodies
+    foot = model.body(FOOT_BODY[side]).id
+    return {foot, int(model.body_parentid[foot])}
 
 
 def robot_geoms(model: mujoco.MjModel, root_body: str = ROOT_BODY) -> np.ndarray:

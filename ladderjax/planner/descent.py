@@ -42,8 +42,9 @@ import mujoco
 import numpy as np
 
 from ladderjax.feasibility.check import CheckContext, Reason
-from ladderjax.feasibility.holds import Hold, Limb, Stance, stack_stances
+from ladderjax.feasibility.holds import Hold, Limb, Stance, limb_side, stack_stances
 from ladderjax.ladder.spec import LadderSpec
+from ladderjax.planner.budget import DEFAULT_ATTEMPTS
 from ladderjax.planner.engine import (
     N_CONTACT_SLOTS,
     NOT_EVALUATED,
@@ -55,7 +56,7 @@ from ladderjax.planner.holdspec import HoldSpec, free_stance, offset, stance_of,
 from ladderjax.planner.interp import Guide, interpolate
 from ladderjax.planner.plan import Plan, PrimitiveStatus, stance_refs_of
 from ladderjax.planner.primitives import Step
-from ladderjax.robot.names import BODY_JOINTS
+from ladderjax.robot.names import ARM_JOINTS, BODY_JOINTS
 from ladderjax.variants.hardware import HardwareVariant
 
 
@@ -65,18 +66,23 @@ class PlannerSettings:
 
     Attributes:
         n_samples: Samples per inner sampling step (the paper: 50).
-        time_limit_s: Wall-clock cutoff per problem (the paper: 60 s).
+        time_limit_s: Optional wall-clock cutoff per problem (the paper: 60 s); ``None``: none,
+            the work budget ``max_attempts`` alone bounds the problem, so the same seed gives
+            the same plan on any machine, under any load and for any batch or chunk size.
         rungs: Climbing cycles after mounting (1: all 7 primitives; 2: one more rung).
         seed: Seed of the random draws.
         joint_radius_rad: Perturbation radius of body joints at the last sample.
         root_radius_m: Perturbation radius of the root position at the last sample.
         hold_radius_m: Radius of the hold's shift along its rung at the last sample.
+        foot_hold_range: Hold freedom along the foot: a moving foot's rung hold is sampled
+            from the ball of the foot up to this fraction of the way to the mid-foot (at the
+            last sample; sample 0 keeps the ball), as the method's holds allow.
         dest_iters: IK iterations of destinations and waypoints.
         project_iters: IK iterations of a path midpoint's projection.
         eps_rad: Path resolution: largest joint change between neighbouring configurations.
         max_depth: Largest bisection depth of a path segment.
         speed_rad_s: Joint speed limit used to time the plan.
-        max_attempts: Restarts from the top before giving up (besides the cutoff).
+        max_attempts: The work budget: attempts (restarts from the top) before giving up.
         repair_samples: Perturbations tried around an infeasible path midpoint.
         repair_radius_rad: Their radius (body joints) at the last sample.
         com_shift_frac: Largest fraction of the way from the seed's CoM toward the feet that
@@ -89,27 +95,43 @@ class PlannerSettings:
         waypoint_posture: Factor on the IK's posture weight at waypoints, whose soft goals lie
             up to ~10 cm from the prior's limb (at 1 a hand stopped 9 cm short of its
             approach point above the hold).
+        waypoint_clearance: The waypoints' IK keeps the pairs clear inside its least squares
+            (as the destinations' does). Off by default: waypoints pushed off their pose make
+            the swing chord long and its midpoints miss the support contacts (71 deg / 0.22 m:
+            placeLFoot's swing path failed in every attempt with it on); colliding waypoints
+            are retracted.
+        weight_shift: A destination that balances at its new and landing stances but not yet
+            at the next primitive's lift stance is accepted (when no sample balances at all
+            three), and the next primitive starts with a weight shift: a path at the full
+            stance to a configuration that balances at the lift stance too.
     """
 
     n_samples: int = 50
-    time_limit_s: float = 60.0
+    time_limit_s: float | None = None
     rungs: int = 1
     seed: int = 0
     joint_radius_rad: float = 0.3
     root_radius_m: float = 0.03
     hold_radius_m: float = 0.03
+    foot_hold_range: float = 1.0
     dest_iters: int = 40
     project_iters: int = 10
     eps_rad: float = 0.05
     max_depth: int = 7
     speed_rad_s: float = 0.5
-    max_attempts: int = 1000
+    max_attempts: int = DEFAULT_ATTEMPTS
     repair_samples: int = 8
     repair_radius_rad: float = 0.1
     com_shift_frac: float = 0.8
     com_shift_weight: float = 10.0
     guide_paths: bool = True
     waypoint_posture: float = 0.1
+    weight_shift: bool = True
+    waypoint_clearance: bool = False
+
+
+# Index of the next primitive's lift stance among a destination's stances (new, landing, lift).
+NEXT_LIFT = 2
 
 
 @dataclass(frozen=True, eq=False)
@@ -123,7 +145,8 @@ class Problem:
         steps: The primitive instances to plan.
         holds: For each step, every limb's seed hold at its destination stance.
         start_holds: The holds of the start (feet on the ground).
-        seeds: (n_steps, nq) mink seeds of the destinations.
+        seeds: (n_steps, n_alternatives, nq) mink seeds of the destinations (see
+            :func:`ladderjax.planner.seeds.primitive_seeds`).
         q_start: (nq,) standing configuration.
     """
 
@@ -141,6 +164,14 @@ class Problem:
     def body_qpos_adr(self) -> np.ndarray:
         """(27,) qpos addresses of the body joints (perturbed, compared, timed)."""
         return np.array([self.model.joint(j).qposadr[0] for j in BODY_JOINTS])
+
+    @cached_property
+    def arm_qpos_adr(self) -> dict[str, np.ndarray]:
+        """qpos addresses of each side's arm joints (``"L"``, ``"R"``)."""
+        return {
+            side: np.array([self.model.joint(j).qposadr[0] for j in ARM_JOINTS[side]])
+            for side in ("L", "R")
+        }
 
 
 def problem_rng(problem: Problem, seed: int) -> np.random.Generator:
@@ -182,14 +213,23 @@ def describe(ctx: CheckContext, model: mujoco.MjModel, reason: int, worst: int) 
 
 
 def _failure(ctx: CheckContext, model: mujoco.MjModel, stage: str, resp: Response) -> _Failure:
+    """The failure of a step: the constraint type that rejected most of its samples, with
+    that type's most frequent element as detail (a tie goes to the type listed first in
+    :class:`Reason`). Counting by type first matters: collision failures spread over many
+    geom pairs, so the most frequent single description would name a rarer constraint."""
     evaluated = resp.evaluated & (resp.reason != Reason.OK) & (resp.reason != NOT_EVALUATED)
-    details = Counter(
-        describe(ctx, model, int(r), int(w))
-        for r, w in zip(resp.reason[evaluated], resp.worst[evaluated], strict=True)
+    rs, ws = resp.reason[evaluated], resp.worst[evaluated]
+    reasons = Counter(Reason(int(r)).name.lower() for r in rs)
+    if not reasons:
+        return _Failure(stage, reasons, "none evaluated")
+    top = max(reasons.values())
+    worst_type = min(
+        int(r) for r in set(rs.tolist()) if reasons[Reason(int(r)).name.lower()] == top
     )
-    reasons = Counter(Reason(int(r)).name.lower() for r in resp.reason[evaluated])
-    blocking = details.most_common(1)[0][0] if details else "none evaluated"
-    return _Failure(stage, reasons, blocking)
+    details = Counter(
+        describe(ctx, model, int(r), int(w)) for r, w in zip(rs, ws, strict=True) if r == worst_type
+    )
+    return _Failure(stage, reasons, details.most_common(1)[0][0])
 
 
 def _batch(stance: Stance, k: int) -> Stance:
@@ -232,22 +272,50 @@ def request(
 def _perturb(
     problem: Problem, rng: np.random.Generator, q_seed: np.ndarray, n: int, s: PlannerSettings
 ) -> np.ndarray:
-    """n configurations around ``q_seed``: sample i within radius ``r_max * i / (n - 1)``."""
+    """n configurations around ``q_seed`` ((nq,), or (n, nq): one per sample): sample i within
+    radius ``r_max * i / (n - 1)``."""
     adr = problem.body_qpos_adr
     scale = np.arange(n) / max(n - 1, 1)
-    q = np.repeat(q_seed[None], n, axis=0)
+    q = np.array(np.broadcast_to(q_seed, (n, q_seed.shape[-1])))
     q[:, adr] += rng.uniform(-1, 1, (n, adr.size)) * s.joint_radius_rad * scale[:, None]
     q[:, :3] += rng.uniform(-1, 1, (n, 3)) * s.root_radius_m * scale[:, None]
     return q
 
 
 def _pick(resp: Response, q_ref: np.ndarray, adr: np.ndarray) -> int | None:
-    """The feasible sample closest to ``q_ref`` (body joints), or None."""
+    """The feasible sample closest to ``q_ref`` ((nq,), or (k, nq): each sample's own), by
+    body joints, or None."""
     ok = np.flatnonzero(resp.feasible & resp.evaluated)
     if ok.size == 0:
         return None
-    dist = np.linalg.norm(resp.q[ok][:, adr] - q_ref[adr], axis=1)
+    ref = np.broadcast_to(q_ref, resp.q.shape)[ok]
+    dist = np.linalg.norm(resp.q[ok][:, adr] - ref[:, adr], axis=1)
     return int(ok[np.argmin(dist)])
+
+
+def sample_request(
+    problem: Problem,
+    rng: np.random.Generator,
+    s: PlannerSettings,
+    stance: Stance | list[Stance],
+    also: Sequence[Stance | list[Stance]],
+    goal: Stance,
+    q_ref: np.ndarray,
+    posture_scale: float = 1.0,
+    com_shift_m: np.ndarray | None = None,
+) -> Request:
+    """The request of one inner sampling step: ``n_samples`` IK starts around ``q_ref`` ((nq,),
+    or (n_samples, nq): each sample's own; perturbations growing with the sample index), drawn
+    to it."""
+    n = s.n_samples
+    q_init = _perturb(problem, rng, q_ref, n, s)
+    q_prior = np.array(np.broadcast_to(q_ref, q_init.shape))
+    req = request(
+        problem, stance, also, goal, q_init, q_prior, s.dest_iters, "any", True, posture_scale
+    )
+    if com_shift_m is not None:
+        req = req._replace(com_shift_m=com_shift_m, com_scale=s.com_shift_weight)
+    return req
 
 
 def _sample(
@@ -262,18 +330,12 @@ def _sample(
     q_ref: np.ndarray,
     posture_scale: float = 1.0,
     com_shift_m: np.ndarray | None = None,
+    clearance: bool = True,
 ) -> Generator[Request, Response, tuple[int, Response]]:
-    """One inner sampling step: ``n_samples`` IK starts around ``q_ref`` (drawn to it), the
-    feasible result closest to it; raises :class:`_Failure` at ``stage`` if none."""
-    n = s.n_samples
-    q_init = _perturb(problem, rng, q_ref, n, s)
-    q_prior = np.repeat(q_ref[None], n, 0)
-    req = request(
-        problem, stance, also, goal, q_init, q_prior, s.dest_iters, "any", True, posture_scale
-    )
-    if com_shift_m is not None:
-        req = req._replace(com_shift_m=com_shift_m, com_scale=s.com_shift_weight)
-    resp = yield req
+    """One inner sampling step (:func:`sample_request`): the feasible result closest to
+    ``q_ref``; raises :class:`_Failure` at ``stage`` if none."""
+    req = sample_request(problem, rng, s, stance, also, goal, q_ref, posture_scale, com_shift_m)
+    resp = yield req._replace(clearance=clearance)
     j = _pick(resp, q_ref, problem.body_qpos_adr)
     if j is None:
         raise _failure(ctx, problem.model, stage, resp)
@@ -323,6 +385,93 @@ def start_stance(problem: Problem) -> Stance:
     return stance_of(_holds(problem, problem.start_holds, problem.ladder.friction))
 
 
+@dataclass(frozen=True)
+class Destinations:
+    """A destination step's samples (sample ``j`` of every list).
+
+    Attributes:
+        specs: The moving limbs' sampled hold specs.
+        holds: Those holds.
+        stances: The new stances (support + new holds).
+        landing: The landing stances (new holds touching, unloaded).
+        also: Further stances every sample must be feasible at: the landing stances and,
+            where a next primitive follows, its lift stances.
+        seed_q: (n, nq) each sample's mink seed (the step's seed alternatives in turn: sample
+            j perturbs alternative ``j % n_alternatives``; samples 0 and 1 barely move them).
+        com_shift_m: (n, 2) the samples' CoM target shifts.
+    """
+
+    specs: list[dict[Limb, HoldSpec]]
+    holds: list[dict[Limb, Hold]]
+    stances: list[Stance]
+    landing: list[Stance]
+    also: list[list[Stance]]
+    seed_q: np.ndarray
+    com_shift_m: np.ndarray
+
+
+def destination_samples(
+    problem: Problem,
+    i_step: int,
+    cur: Mapping[Limb, HoldSpec],
+    rng: np.random.Generator,
+    s: PlannerSettings,
+    q_cur: np.ndarray | None = None,
+) -> Destinations:
+    """The ``n_samples`` (hold, stance) samples of step ``i_step``'s destination from the
+    holds ``cur``: the moving limbs' seed holds moved along their rungs and, for a foot on a
+    rung, the rung under another point of the sole between the ball and the mid-foot (radii
+    growing with the sample index: sample 0 is the seed hold), and the stances the result
+    must meet. With ``q_cur`` (the configuration the step starts from), the arms of hands that
+    keep their holds start from, and are drawn to, their joints in ``q_cur`` instead of the
+    seed's: a seed computed for the stance alone may hold the same rung on another branch of
+    the arm (71 deg / 0.22 m: placeLFoot's seed has the left shoulder 3.7 rad from placeHands'
+    result), and no path joins two branches while the hand holds on."""
+    step = problem.steps[i_step]
+    moving = step.primitive.limbs
+    mu = problem.ladder.friction
+    support = _holds(problem, {k: h for k, h in cur.items() if k not in moving}, mu)
+    n = s.n_samples
+    alternatives = np.array(np.asarray(problem.seeds[i_step]).reshape(-1, problem.model.nq))
+    if q_cur is not None:
+        for limb in ("left_hand", "right_hand"):
+            if limb in cur and limb not in moving:
+                adr = problem.arm_qpos_adr[limb_side(limb)]
+                alternatives[:, adr] = q_cur[adr]
+    seed_q = alternatives[np.arange(n) % alternatives.shape[0]]
+    scale = np.arange(n) / max(n - 1, 1)
+    shifts = rng.uniform(-1, 1, (n, len(moving))) * s.hold_radius_m * scale[:, None]
+    along = rng.uniform(0, 1, (n, len(moving))) * s.foot_hold_range * scale[:, None]
+
+    def sampled(limb: Limb, j: int, li: int) -> HoldSpec:
+        spec = problem.holds[i_step][limb].shifted(float(shifts[j, li]))
+        if limb.endswith("foot") and spec.kind == "rung":
+            spec = spec.on_foot(float(along[j, li]))
+        return spec
+
+    new_specs: list[dict[Limb, HoldSpec]] = [
+        {limb: sampled(limb, j, li) for li, limb in enumerate(moving)} for j in range(n)
+    ]
+    new_holds = [_holds(problem, spec, mu) for spec in new_specs]
+    s_new = [stance_of(support | h) for h in new_holds]
+    s_land = [stance_of(support | {k: touching(v) for k, v in h.items()}) for h in new_holds]
+    also: list[list[Stance]] = [s_land]
+    nxt = problem.steps[i_step + 1].primitive.limbs if i_step + 1 < len(problem.steps) else ()
+    if nxt:
+        # The next primitive lifts its limbs from here: balance without them too.
+        also.append(
+            [
+                stance_of({k: touching(v) if k in nxt else v for k, v in (support | h).items()})
+                for h in new_holds
+            ]
+        )
+    loaded: list[dict[Limb, Hold]] = [
+        {k: v for k, v in (support | h).items() if k not in nxt} for h in new_holds
+    ]
+    shift = _com_shifts(problem, alternatives[0], loaded, s.com_shift_frac * scale, rng)
+    return Destinations(new_specs, new_holds, s_new, s_land, also, seed_q, shift)
+
+
 def _primitive(
     problem: Problem,
     ctx: CheckContext,
@@ -353,44 +502,42 @@ def _primitive(
     s_support = stance_of(support)
     s_lift = stance_of(support | {k: touching(h) for k, h in old_holds.items()})
 
-    # 1. Lift: balance on the other holds with the moving limbs touching, unloaded.
+    n = s.n_samples
+    scale = np.arange(n) / max(n - 1, 1)
+
+    # 1. Lift: balance on the other holds with the moving limbs touching, unloaded; where the
+    # start does not, a weight shift first: at the current stance (every hold loaded) move the
+    # CoM toward the holds that stay until the lift stance balances too.
+    q_from = q_cur
+    shift_knot: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+    s_full = stance_of(support | old_holds)
     if old:
         resp = yield request(problem, s_lift, (), free_stance(), q_cur[None], q_cur[None], 0, "all")
         if not resp.feasible[0]:
-            raise _failure(ctx, model, "lift", resp)
+            if not s.weight_shift:
+                raise _failure(ctx, model, "lift", resp)
+            lean = _com_shifts(problem, q_cur, [support] * n, s.com_shift_frac * scale, rng)
+            j, resp = yield from _sample(
+                problem, ctx, rng, s, "lift", s_full, [s_lift], free_stance(), q_cur, 1.0, lean
+            )
+            q_from = resp.q[j]
+            shift_knot = (q_from, resp.forces_n[j], resp.torques_nm[j])
 
-    # 2. Destination: n samples of (hold, configuration) around the seed.
-    n = s.n_samples
-    seed_q = problem.seeds[i_step]
-    scale = np.arange(n) / max(n - 1, 1)
-    shifts = rng.uniform(-1, 1, (n, len(moving))) * s.hold_radius_m * scale[:, None]
-    new_specs: list[dict[Limb, HoldSpec]] = [
-        {
-            limb: problem.holds[i_step][limb].shifted(float(shifts[j, li]))
-            for li, limb in enumerate(moving)
-        }
-        for j in range(n)
-    ]
-    new_holds = [_holds(problem, spec, mu) for spec in new_specs]
-    s_new = [stance_of(support | h) for h in new_holds]
-    s_land = [stance_of(support | {k: touching(v) for k, v in h.items()}) for h in new_holds]
-    also: list[list[Stance]] = [s_land]
-    nxt = problem.steps[i_step + 1].primitive.limbs if i_step + 1 < len(problem.steps) else ()
-    if nxt:
-        # The next primitive lifts its limbs from here: balance without them too.
-        also.append(
-            [
-                stance_of({k: touching(v) if k in nxt else v for k, v in (support | h).items()})
-                for h in new_holds
-            ]
-        )
-    loaded: list[dict[Limb, Hold]] = [
-        {k: v for k, v in (support | h).items() if k not in nxt} for h in new_holds
-    ]
-    shift = _com_shifts(problem, seed_q, loaded, s.com_shift_frac * scale, rng)
-    j_dest, resp = yield from _sample(
-        problem, ctx, rng, s, "destination", s_new, also, free_stance(), seed_q, 1.0, shift
-    )
+    # 2. Destination: n samples of (hold, configuration) around the seed. The result must
+    # balance at the new and the landing stance, and should at the next primitive's lift
+    # stance; failing only that one, the next primitive shifts its weight first.
+    dest = destination_samples(problem, i_step, cur, rng, s, q_from)
+    new_specs, new_holds, s_new, s_land = dest.specs, dest.holds, dest.stances, dest.landing
+    seed_q, also, shift = dest.seed_q, dest.also, dest.com_shift_m
+    req = sample_request(problem, rng, s, s_new, also, free_stance(), seed_q, 1.0, shift)
+    resp = yield req
+    j_pick = _pick(resp, seed_q, problem.body_qpos_adr)
+    if j_pick is None and s.weight_shift and len(also) > 1:
+        lift_only = resp.evaluated & (resp.failed_stance == NEXT_LIFT)
+        j_pick = _pick(resp._replace(feasible=lift_only), seed_q, problem.body_qpos_adr)
+    if j_pick is None:
+        raise _failure(ctx, model, "destination", resp)
+    j_dest = j_pick
     q_dest = resp.q[j_dest]
     dest_forces, dest_torques = resp.forces_n[j_dest], resp.torques_nm[j_dest]
     chosen = new_holds[j_dest]
@@ -399,14 +546,20 @@ def _primitive(
     # 3. Waypoints of the moving limbs (lift-off from the old hold, approach to the new one).
     knots = [q_cur]
     knot_f, knot_t = [np.zeros_like(dest_forces)], [np.zeros_like(dest_torques)]
+    segments: list[tuple[Stance, str]] = []
+    if shift_knot is not None:
+        knots.append(shift_knot[0])
+        knot_f.append(shift_knot[1])
+        knot_t.append(shift_knot[2])
+        segments.append((s_full, "shift"))
     first_stance = s_lift if old else s_support
     waypoints = []
     if prim.lift_m is not None and old:
         goal = stance_of({k: offset(h, prim.lift_m) for k, h in old_holds.items()})
-        waypoints.append((goal, q_cur))
+        waypoints.append((goal, q_from))
     if prim.via_m is not None:
         goal = stance_of({k: offset(h, prim.via_m) for k, h in chosen.items()})
-        waypoints.append((goal, q_cur))
+        waypoints.append((goal, q_from))
     goal = stance_of({k: offset(h, prim.approach_m) for k, h in chosen.items()})
     waypoints.append((goal, q_dest))
     for goal, q_ref in waypoints:
@@ -425,6 +578,7 @@ def _primitive(
             q_ref,
             s.waypoint_posture,
             lean,
+            s.waypoint_clearance,
         )
         knots.append(resp.q[j])
         knot_f.append(resp.forces_n[j])
@@ -432,13 +586,12 @@ def _primitive(
     knots.append(q_dest)
     knot_f.append(dest_forces)
     knot_t.append(dest_torques)
-    seg_stances = [first_stance] + [s_support] * (len(knots) - 3) + [s_land_j]
-    seg_ids = [
-        add(st, name)
-        for st, name in zip(
-            seg_stances, ["lift"] + ["swing"] * (len(knots) - 3) + ["land"], strict=True
-        )
-    ]
+    segments.append((first_stance, "lift"))
+    segments += [(s_support, "swing")] * (len(waypoints) - 1)
+    segments.append((s_land_j, "land"))
+    seg_stances = [st for st, _ in segments]
+    seg_names = [name for _, name in segments]
+    seg_ids = [add(st, name) for st, name in segments]
 
     # 4. Paths between the knots.
     guide = Guide(model, chosen) if s.guide_paths else None
@@ -446,8 +599,7 @@ def _primitive(
         problem.lane, knots, seg_stances, problem.body_qpos_adr, s, knot_f, knot_t, rng, guide
     )
     if path.failed is not None:
-        seg_name = ["lift"] + ["swing"] * (len(knots) - 3) + ["land"]
-        where = seg_name[path.failed_segment] if path.failed_segment >= 0 else "too long"
+        where = seg_names[path.failed_segment] if path.failed_segment >= 0 else "too long"
         raise _failure(ctx, model, f"path ({where})", path.failed)
     dest_id = add(s_new_j, "hold")
     piece = _Piece(
@@ -488,6 +640,8 @@ def plan_problem(
 ) -> Generator[Request, Response, Plan]:
     """Plan one problem (module docstring); yields requests, returns the :class:`Plan`."""
     t0 = time.perf_counter()
+    limit = settings.time_limit_s
+    deadline = float("inf") if limit is None else t0 + limit
     rng = problem_rng(problem, settings.seed)
     n_steps = len(problem.steps)
     best: tuple[int, list[_Piece], list[Stance], list[str], _Failure | None] | None = None
@@ -500,12 +654,12 @@ def plan_problem(
         pieces: list[_Piece] = []
         failure = None
         for i in range(n_steps):
-            if time.perf_counter() - t0 > settings.time_limit_s:
+            if time.perf_counter() > deadline:
                 failure = _cutoff()
                 break
             try:
                 q_cur, cur, piece = yield from _before(
-                    t0 + settings.time_limit_s,
+                    deadline,
                     _primitive(problem, ctx, i, q_cur, cur, rng, settings, stances, names),
                 )
             except _Failure as f:
@@ -514,7 +668,7 @@ def plan_problem(
             pieces.append(piece)
         if best is None or len(pieces) > best[0]:
             best = (len(pieces), pieces, stances, names, failure)
-        if failure is None or time.perf_counter() - t0 > settings.time_limit_s:
+        if failure is None or time.perf_counter() > deadline:
             break
     assert best is not None
     n_done, pieces, stances, names, failure = best

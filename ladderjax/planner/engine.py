@@ -49,7 +49,7 @@ if TYPE_CHECKING:
 
 RequestMode = Literal["any", "all"]
 NOT_EVALUATED = -1
-DEFAULT_WEIGHTS = IKWeights(polish_iters=4)
+DEFAULT_WEIGHTS = IKWeights(polish_iters=4, clearance=10.0)
 # Retraction: full Gauss-Newton steps on the penetration of environment and self pairs.
 RETRACT_WEIGHTS = IKWeights(collision=1.0, collision_self=True, polish_iters=4)
 # The mesh axis the sample (batch) axis is sharded over.
@@ -70,6 +70,10 @@ class Request(NamedTuple):
         iters: IK iterations (0: check ``q_init`` as it is).
         mode: ``"any"``: the caller needs one feasible sample; ``"all"``: every one.
         retract: Retract samples that fail only by collision.
+        clearance: The IK keeps the checked pairs clear inside its least squares
+            (``IKWeights.clearance``); off for path projections, whose midpoints must stay
+            near the chord between their neighbours (pushed off it, bisection does not
+            converge) and are retracted where they collide.
         posture_scale: Factor on the IK's posture and root weights (waypoints: below 1).
         com_shift_m: (k, 2) horizontal shift of the IK's CoM target from the prior's CoM
             (None: 0).
@@ -85,6 +89,7 @@ class Request(NamedTuple):
     iters: int
     mode: RequestMode
     retract: bool = True
+    clearance: bool = True
     posture_scale: float = 1.0
     com_shift_m: np.ndarray | None = None
     com_scale: float = 1.0
@@ -103,6 +108,8 @@ class Response(NamedTuple):
         forces_n: (k, 16, 3) contact forces at ``stance``.
         torques_nm: (k, n_act) joint torques at ``stance``.
         evaluated: (k,) bool.
+        failed_stance: (k,) the first stance the sample fails at (0: ``stance``, i: the
+            i-th of ``also``), -1 where feasible or not evaluated.
     """
 
     q: np.ndarray
@@ -113,6 +120,7 @@ class Response(NamedTuple):
     forces_n: np.ndarray
     torques_nm: np.ndarray
     evaluated: np.ndarray
+    failed_stance: np.ndarray
 
 
 # Request fields with a leading sample axis.
@@ -176,8 +184,13 @@ class Engine:
         self.n_devices = 1 if mesh is None else mesh.size
         self.padded_batch = -(-self.batch // self.n_devices) * self.n_devices
 
+        w_plain = w._replace(clearance=0.0)
+
         def ik_one(m, st, goal, q0, qp, shift, iters, scale, com_scale):
             return solve_ik(ictx, m, st, goal, q0, qp, w, iters, scale, shift, com_scale)
+
+        def ik_plain_one(m, st, goal, q0, qp, shift, iters, scale, com_scale):
+            return solve_ik(ictx, m, st, goal, q0, qp, w_plain, iters, scale, shift, com_scale)
 
         def retract_one(m, st, goal, q0, qp, shift, scale, com_scale):
             n = self.retract_iters
@@ -216,6 +229,7 @@ class Engine:
             return lambda *args: jitted(model, *args)
 
         self._ik = batched(ik_one, n_rows=5, n_static=3)
+        self._ik_plain = batched(ik_plain_one, n_rows=5, n_static=3)
         self._retract = batched(retract_one, n_rows=5, n_static=2)
         self._check = batched(check_one, n_rows=2)
         self.calls = 0
@@ -244,7 +258,7 @@ class Engine:
     def _check_both(self, lane, stance, also, q) -> tuple[np.ndarray, ...]:
         """Check at ``stance`` and every stance of ``also``: feasible at all of them; the
         reason and worst element of the first that fails; margin, forces and torques at
-        ``stance``."""
+        ``stance``; the index of the first stance that fails (-1: none)."""
         k = lane.shape[0]
         extra = _also_tuple(also)
         n = 1 + len(extra)
@@ -252,7 +266,8 @@ class Engine:
             feas, reason, worst, margin, forces, torques = self._chunks(
                 self._check, k, lane, stance, q
             )
-            return feas, reason, worst, margin, forces.reshape(k, -1, 3), torques
+            failed = np.where(feas, -1, 0)
+            return feas, reason, worst, margin, forces.reshape(k, -1, 3), torques, failed
         all_lane = np.concatenate([lane] * n)
         every = jax.tree_util.tree_map(lambda *a: np.concatenate(a), stance, *extra)
         feas, reason, worst, margin, forces, torques = self._chunks(
@@ -269,6 +284,7 @@ class Engine:
             margin[:k],
             forces[:k].reshape(k, -1, 3),
             torques[:k],
+            np.where(ok, -1, first),
         )
 
     def warm_up(self, req: Request) -> float:
@@ -280,10 +296,14 @@ class Engine:
         args = (req.lane, req.stance, req.goal, req.q_init, req.q_prior, _com_shift(req))
         scales = (float(req.posture_scale), float(req.com_scale))
         if req.iters > 0:
-            self._chunks(self._ik, k, *args, static=(req.iters, *scales))
+            self._chunks(self._ik_of(req), k, *args, static=(req.iters, *scales))
         self._chunks(self._retract, k, *args, static=scales)
         self._chunks(self._check, k, req.lane, req.stance, req.q_init)
         return time.perf_counter() - t0
+
+    def _ik_of(self, req: Request) -> Callable:
+        """The IK program of a request: with or without clearance residuals."""
+        return self._ik if req.clearance else self._ik_plain
 
     def evaluate(self, req: Request) -> Response:
         """IK, retraction of collision-only failures, and the check at both stances."""
@@ -291,7 +311,7 @@ class Engine:
         k = req.lane.shape[0]
         if req.iters > 0:
             (q,) = self._chunks(
-                self._ik,
+                self._ik_of(req),
                 k,
                 req.lane,
                 req.stance,
@@ -303,7 +323,7 @@ class Engine:
             )
         else:
             q = np.asarray(req.q_init)
-        res = list(self._check_both(req.lane, req.stance, req.also, q))
+        *res, failed = self._check_both(req.lane, req.stance, req.also, q)
         collided = np.isin(res[1], [Reason.ENV_COLLISION, Reason.SELF_COLLISION])
         if req.retract and req.iters > 0 and collided.any():
             idx = np.flatnonzero(collided)
@@ -319,14 +339,15 @@ class Engine:
                 _com_shift(sub),
                 static=(float(req.posture_scale), float(req.com_scale)),
             )
-            res_r = self._check_both(sub.lane, sub.stance, sub.also, q_r)
+            *res_r, failed_r = self._check_both(sub.lane, sub.stance, sub.also, q_r)
             q = np.array(q)
             q[idx] = q_r
+            failed[idx] = failed_r
             for field, values in zip(res, res_r, strict=True):
                 field[idx] = values
         self.samples += k
         self.seconds += time.perf_counter() - t0
-        return Response(q, *res, evaluated=np.ones(k, dtype=bool))
+        return Response(q, *res, evaluated=np.ones(k, dtype=bool), failed_stance=failed)
 
 
 Planner = Generator[Request, Response, object]
@@ -365,6 +386,7 @@ def empty_response(q: np.ndarray, n_act: int) -> Response:
         forces_n=np.zeros((k, N_CONTACT_SLOTS, 3)),
         torques_nm=np.zeros((k, n_act)),
         evaluated=np.zeros(k, dtype=bool),
+        failed_stance=np.full(k, -1),
     )
 
 
@@ -400,7 +422,15 @@ def run_batched(engine: Engine, planners: Sequence[Planner]) -> list[object]:
         groups: dict[tuple, list[int]] = {}
         for j, r in enumerate(reqs):
             groups.setdefault(
-                (r.iters, r.retract, len(_also_tuple(r.also)), r.posture_scale, r.com_scale), []
+                (
+                    r.iters,
+                    r.retract,
+                    r.clearance,
+                    len(_also_tuple(r.also)),
+                    r.posture_scale,
+                    r.com_scale,
+                ),
+                [],
             ).append(j)
         responses: list[Response | None] = [None] * len(reqs)
         for members in groups.values():

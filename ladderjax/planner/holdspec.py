@@ -40,6 +40,8 @@ class HoldSpec:
         y_m: Lateral position (world y) of the hand centre or the foot's mid point.
         x_m: Sole centre x (``"ground"``).
         yaw_rad: Heading of a foot on the ground.
+        toward_mid: A foot on a rung: where the sole meets the rung, from the ball of the foot
+            (0) to the mid-foot (1).
     """
 
     kind: HoldKind
@@ -47,10 +49,15 @@ class HoldSpec:
     y_m: float = 0.0
     x_m: float = 0.0
     yaw_rad: float = 0.0
+    toward_mid: float = 0.0
 
     def shifted(self, dy_m: float) -> HoldSpec:
         """The same hold moved ``dy_m`` along the rung (or sideways on the ground)."""
         return replace(self, y_m=self.y_m + dy_m)
+
+    def on_foot(self, toward_mid: float) -> HoldSpec:
+        """The same hold with the rung under another point of the foot (see ``toward_mid``)."""
+        return replace(self, toward_mid=toward_mid)
 
 
 def to_hold(
@@ -64,7 +71,7 @@ def to_hold(
         return foot_on_ground(model, side, spec.x_m, spec.y_m, spec.yaw_rad, mu)
     if limb.endswith("hand"):
         return hand_on_rung(model, ladder, side, spec.rung, spec.y_m, mu)
-    return foot_on_rung(model, ladder, side, spec.rung, spec.y_m, mu)
+    return foot_on_rung(model, ladder, side, spec.rung, spec.y_m, mu, toward_mid=spec.toward_mid)
 
 
 def touching(hold: Hold) -> Hold:

@@ -33,6 +33,8 @@ from ladderjax.feasibility.contact import axes_world, points_world
 from ladderjax.feasibility.distance import box_box_sat
 from ladderjax.feasibility.holds import MAX_CONTACTS, Stance
 from ladderjax.feasibility.pairs import pair_distances, subtree_bodies
+from ladderjax.planner import clearance as clr
+from ladderjax.planner.clearance import ClearanceContext, make_clearance_context
 from ladderjax.robot.names import BODY_JOINTS, ROOT_JOINT
 
 N_ROOT_DOF = 6
@@ -50,6 +52,7 @@ class IKContext:
         body_jnt: (27,) their joint ids (for the variant's ranges).
         robot_bodies: (n_b,) bodies of the robot (the subtree of body 1), for the CoM.
         check: The feasibility check's context (pair lists for the collision residual).
+        clearance: Static data of the clearance residual (:mod:`ladderjax.planner.clearance`).
     """
 
     dof: np.ndarray
@@ -58,6 +61,7 @@ class IKContext:
     body_jnt: np.ndarray
     robot_bodies: np.ndarray
     check: CheckContext
+    clearance: ClearanceContext
 
 
 def make_ik_context(model: mujoco.MjModel, check: CheckContext) -> IKContext:
@@ -75,6 +79,7 @@ def make_ik_context(model: mujoco.MjModel, check: CheckContext) -> IKContext:
         body_jnt=body_jnt,
         robot_bodies=np.array(sorted(subtree_bodies(model, 1)), dtype=np.int32),
         check=check,
+        clearance=make_clearance_context(model, check.env_pairs, check.self_pairs, dof),
     )
 
 
@@ -97,6 +102,14 @@ class IKWeights(NamedTuple):
             CoM weights 0): the soft goal of an unreachable waypoint pulls the hard contacts
             off by a few mm in the weighted least squares; these steps put them back (the
             posture drawn to where the soft steps ended).
+        clearance: Weight (per m) of the clearance residuals in the LM step (0: off): every
+            checked pair closer than its margin (environment pairs but the intended ones,
+            self pairs) is pushed apart in the same least squares as the contacts
+            (:mod:`ladderjax.planner.clearance`).
+        clearance_env_m: Margin of the environment pairs; ``clearance_self_m`` of the self
+            pairs (the check demands > 0; the margin keeps the result clear of it).
+        clearance_pairs: Candidate pairs per type-pair group (the broad phase's k).
+        clearance_refresh: Iterations between refreshes of the candidates.
     """
 
     contact: float = 10.0
@@ -110,6 +123,11 @@ class IKWeights(NamedTuple):
     damping: float = 1e-3
     max_step: float = 0.25
     polish_iters: int = 0
+    clearance: float = 0.0
+    clearance_env_m: float = 0.006
+    clearance_self_m: float = 0.004
+    clearance_pairs: int = 16
+    clearance_refresh: int = 8
 
 
 def _quat_mul(a: jax.Array, b: jax.Array) -> jax.Array:
@@ -287,16 +305,32 @@ def ik_step(
     q_prior: jax.Array,
     com_prior_m: jax.Array,
     w: IKWeights,
+    cand: clr.Candidates | None = None,
 ) -> jax.Array:
-    """One projected LM step."""
+    """One projected LM step (with ``cand``: the clearance residuals of those pairs too)."""
     d = mjx.kinematics(m, mjx.make_data(m).replace(qpos=qpos))
     d = mjx.com_pos(m, d)
     r1, j1 = _stance_residual(m, d, stance, ictx.dof, w.contact)
     r2, j2 = _stance_residual(m, d, goal, ictx.dof, w.goal)
     r3, j3 = _posture_residual(ictx, qpos, q_prior, w)
     r4, j4 = _com_residual(ictx, m, d, com_prior_m, w.com)
-    r = jnp.concatenate([r1, r2, r3, r4])
-    jac = jnp.concatenate([j1, j2, j3, j4])
+    parts_r, parts_j = [r1, r2, r3, r4], [j1, j2, j3, j4]
+    if cand is not None and w.clearance > 0.0:
+        r5, j5 = clr.residual(
+            ictx.clearance,
+            m,
+            d,
+            cand,
+            intended_pairs(ictx.check, stance),
+            w.clearance_pairs,
+            w.clearance_env_m,
+            w.clearance_self_m,
+            w.clearance,
+        )
+        parts_r.append(r5)
+        parts_j.append(j5)
+    r = jnp.concatenate(parts_r)
+    jac = jnp.concatenate(parts_j)
     hess = jac.T @ jac
     grad = jac.T @ r
     n_x = ictx.dof.size
@@ -378,17 +412,31 @@ def solve_ik(
         com_prior = com_prior.at[:2].add(com_shift_m)
     first_polish = n_iters - weights.polish_iters
 
+    with_clearance = weights.clearance > 0.0
+
+    def candidates(q: jax.Array) -> clr.Candidates:
+        d = mjx.kinematics(m, mjx.make_data(m).replace(qpos=q))
+        intended = intended_pairs(ictx.check, stance)
+        return clr.select(ictx.clearance, m, d, intended, weights.clearance_pairs)
+
     def body(i, carry):
         # One loop body for both phases (a second loop would compile the step twice). The
         # polish draws the posture to where the soft phase ended, not to the prior: it only
         # restores the contacts.
-        q, anchor = carry
+        q, anchor, cand = carry
         anchor = jnp.where(i == first_polish, q, anchor)
         soft = i < first_polish
         w = weights._replace(
             goal=jnp.where(soft, weights.goal, 0.0), com=jnp.where(soft, weights.com, 0.0)
         )
         prior = jnp.where(soft, q_prior, anchor)
-        return ik_step(ictx, m, stance, goal, q, prior, com_prior, w), anchor
+        if with_clearance:
+            # The broad phase every ``clearance_refresh`` iterations (the loop index is not
+            # batched, so under vmap this stays a branch, not a select of both).
+            refresh = (i % weights.clearance_refresh == 0) & (i > 0)
+            cand = jax.lax.cond(refresh, candidates, lambda _: cand, q)
+        q = ik_step(ictx, m, stance, goal, q, prior, com_prior, w, cand if with_clearance else None)
+        return q, anchor, cand
 
-    return jax.lax.fori_loop(0, n_iters, body, (q0, q0))[0]
+    cand0 = candidates(q0) if with_clearance else clr.Candidates(jnp.zeros(0), jnp.zeros(0))
+    return jax.lax.fori_loop(0, n_iters, body, (q0, q0, cand0))[0]

@@ -7,7 +7,10 @@ one request) until no two neighbours differ by more than ``eps_rad`` in any body
 infeasible midpoint is repaired as the paper pushes waypoints into the feasible space:
 ``repair_samples`` perturbations around it (radius growing to ``repair_radius_rad``) are
 projected and checked, and the feasible one closest to the midpoint takes its place; a midpoint
-that cannot be repaired fails the path.
+that cannot be repaired fails the path. Projections and repairs run the IK without its
+clearance residuals (``Request.clearance``; colliding results are retracted): pushed off the
+chord by them, neighbouring midpoints no longer converge and the bisection runs out of depth
+(71 deg / 0.22 m: placeLFoot's path "too long" in every attempt).
 
 With a ``guide`` (the moving limbs' holds), each projection also draws the moving limbs to the
 world-space midpoint of their end points (points and pinned axes) at the two neighbours, a soft
@@ -144,6 +147,7 @@ def _repair(
         iters=s.dest_iters,
         mode="any",
         retract=True,
+        clearance=False,
     )
     ok = np.flatnonzero(resp.feasible & resp.evaluated)
     if ok.size == 0:
@@ -206,6 +210,7 @@ def interpolate(
             iters=s.project_iters,
             mode="all",
             retract=True,
+            clearance=False,
         )
         if not resp.feasible.all():
             resp = _copy(resp)

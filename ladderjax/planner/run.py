@@ -15,14 +15,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Literal
 
-import mujoco
-import numpy as np
-
 from ladderjax.batch_models import compile_grid
 from ladderjax.feasibility.check import CheckSettings, make_context
-from ladderjax.feasibility.holds import Limb, sole_poses
-from ladderjax.feasibility.pairs import subtree_bodies
-from ladderjax.ladder.geometry import rung_points
 from ladderjax.ladder.spec import LadderSpec
 from ladderjax.planner import seed_cache
 from ladderjax.planner.descent import (
@@ -33,96 +27,18 @@ from ladderjax.planner.descent import (
     start_stance,
 )
 from ladderjax.planner.engine import Engine, run_batched, run_sequential
-from ladderjax.planner.holdspec import HoldSpec, free_stance
+from ladderjax.planner.holdspec import free_stance
 from ladderjax.planner.ik import make_ik_context
 from ladderjax.planner.plan import Plan
 from ladderjax.planner.primitives import Step, layout, sequence
-from ladderjax.planner.seeds import primitive_seeds
-from ladderjax.robot.keyframe import standing_qpos
-from ladderjax.robot.names import Side
-from ladderjax.scene import scene_spec
-from ladderjax.variants.apply import apply_variant
+from ladderjax.planner.seed_setup import (
+    leg_geometry,
+    seed_job,
+)
 from ladderjax.variants.hardware import HardwareVariant
 
 log = logging.getLogger(__name__)
 Mode = Literal["batched", "sequential"]
-
-
-# Our choices: where the robot stands when it starts (it has walked up to the ladder; walking is
-# not planned). The sole centres go HAND_REACH_M behind the mounting rung, so the arms reach it
-# without leaning, kept within [START_GAP_MIN_M, START_GAP_MAX_M] behind rung 0's front so that
-# a foot can step onto rung 0 with the knee clear of rung 1.
-HAND_REACH_M = 0.42
-START_GAP_MIN_M = 0.12
-START_GAP_MAX_M = 0.25
-# It comes with its hands ready: upper arms down, elbows flexed 80 deg, forearms turned in by
-# the shoulder yaw, so the hands are in front of the chest at the hold's lateral position, about
-# 0.19 m behind and 0.05 m below a hold at 0.85 m, inside the stringers (from arms hanging at its
-# sides, the hands would swing through the stringers on the way up).
-READY_ARMS_RAD = {"LSY": -0.3, "RSY": 0.3, "LEP": -1.4, "REP": -1.4}
-# Where the ready hands would come within this of the ladder (a vertical ladder's rung plane
-# lies only ~0.23 m ahead of the soles), the arms are lowered toward hanging in steps.
-READY_CLEARANCE_M = 0.03
-READY_BLEND_STEPS = (1.0, 0.75, 0.5, 0.25, 0.0)
-
-
-def _ladder_clearance_m(model: mujoco.MjModel, q: np.ndarray) -> float:
-    """Smallest distance of the robot's arm and hand geoms to the ladder (capped at 0.1 m)."""
-    data = mujoco.MjData(model)
-    data.qpos[:] = q
-    mujoco.mj_kinematics(model, data)
-    ladder = [g for g in range(model.ngeom) if (model.geom(g).name or "").startswith("ladder_")]
-    arm_bodies: set[int] = set()
-    for side in "LR":
-        arm_bodies |= subtree_bodies(model, model.joint(f"{side}SP").bodyid[0])
-    arms = [g for g in range(model.ngeom) if model.geom_bodyid[g] in arm_bodies]
-    best = 0.1
-    for a in arms:
-        for g in ladder:
-            best = min(best, mujoco.mj_geomDistance(model, data, a, g, 0.1, None))
-    return best
-
-
-def start_qpos(model: mujoco.MjModel, ladder: LadderSpec) -> np.ndarray:
-    """The standing keyframe with the hands ready, moved along x to the start (see
-    ``HAND_REACH_M`` and ``READY_ARMS_RAD``)."""
-    q = standing_qpos(model)
-    sole_x = np.mean([x for x, _, _ in sole_poses(model, q).values()])
-    points = rung_points(ladder)
-    front_x = points.front_m[0, 0]
-    hand_x = points.top_m[layout(ladder).hand_rung, 0]
-    target_x = np.clip(hand_x - HAND_REACH_M, front_x - START_GAP_MAX_M, front_x - START_GAP_MIN_M)
-    q[0] += target_x - sole_x
-    for blend in READY_BLEND_STEPS:
-        ready = q.copy()
-        for name, value in READY_ARMS_RAD.items():
-            ready[model.joint(name).qposadr[0]] = blend * value
-        if blend == 0.0 or _ladder_clearance_m(model, ready) >= READY_CLEARANCE_M:
-            return ready
-    return q
-
-
-def start_holds(model: mujoco.MjModel, q_stand: np.ndarray) -> dict[Limb, HoldSpec]:
-    """Both feet flat on the ground where the standing configuration puts them."""
-    poses = sole_poses(model, q_stand)
-    feet: tuple[tuple[Side, Limb], ...] = (("L", "left_foot"), ("R", "right_foot"))
-    return {
-        limb: HoldSpec("ground", x_m=poses[side][0], y_m=poses[side][1], yaw_rad=poses[side][2])
-        for side, limb in feet
-    }
-
-
-def stance_sequence(
-    ladder: LadderSpec, steps: Sequence[Step], start: dict[Limb, HoldSpec]
-) -> tuple[dict[Limb, HoldSpec], ...]:
-    """Every step's destination holds (seed holds of the moved limbs, the rest unchanged)."""
-    lay = layout(ladder)
-    cur = dict(start)
-    out = []
-    for step in steps:
-        cur = cur | dict(step.primitive.target(lay, step.cycle))
-        out.append(dict(cur))
-    return tuple(out)
 
 
 def check_reachable(ladder: LadderSpec, steps: Sequence[Step]) -> None:
@@ -139,32 +55,6 @@ def check_reachable(ladder: LadderSpec, steps: Sequence[Step]) -> None:
 
 # Below this many seed sets, spawning worker processes costs more than it saves.
 PARALLEL_SEEDS_MIN = 4
-
-LegGeometry = tuple[float, float]
-
-
-def leg_geometry(variant: HardwareVariant) -> LegGeometry:
-    """What of a variant the seeds depend on: its leg pitch ranges and its shins."""
-    return (variant.leg_pitch_extra_deg, variant.shin_thickness_delta_m)
-
-
-def _seed_job(job: tuple[LadderSpec, LegGeometry, int]) -> tuple:
-    """Start, stance sequence, seeds and standing configuration of one ladder for robots of
-    one leg geometry (a process pool's unit of work)."""
-    ladder, (pitch_deg, shin_m), rungs = job
-    spec = scene_spec(ladder).spec
-    if (pitch_deg, shin_m) != (0.0, 0.0):
-        legs = HardwareVariant(
-            name="legs", leg_pitch_extra_deg=pitch_deg, shin_thickness_delta_m=shin_m
-        )
-        spec = apply_variant(spec, legs)
-    model = spec.compile()
-    steps = sequence(rungs)
-    q_stand = start_qpos(model, ladder)
-    start = start_holds(model, q_stand)
-    holds = stance_sequence(ladder, steps, start)
-    seeds = primitive_seeds(model, ladder, steps, holds, q_stand)
-    return start, holds, seeds, q_stand
 
 
 @dataclass(frozen=True, eq=False)
@@ -221,14 +111,14 @@ def build_setup(
         # each is cached as it finishes, so a killed setup keeps what it finished.
         ctx = multiprocessing.get_context("spawn")
         with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
-            futures = {pool.submit(_seed_job, jobs[i]): i for i in todo}
+            futures = {pool.submit(seed_job, jobs[i]): i for i in todo}
             for future in as_completed(futures):
                 i = futures[future]
                 results[i] = future.result()
                 seed_cache.store(folder, entries[i], results[i])
     else:
         for i in todo:
-            results[i] = _seed_job(jobs[i])
+            results[i] = seed_job(jobs[i])
             seed_cache.store(folder, entries[i], results[i])
     cache = dict(zip(keys, results, strict=True))
     problems = []
@@ -254,9 +144,16 @@ def warm_up(setup: Setup, settings: PlannerSettings) -> float:
     start = start_stance(p)
     q = p.q_start[None]
     seconds = 0.0
-    for iters in sorted({settings.dest_iters, settings.project_iters}):
+    # Destinations and waypoints keep clearance inside the IK; path projections and repairs do
+    # not (ladderjax.planner.interp).
+    pairs = (
+        (settings.dest_iters, True),
+        (settings.project_iters, False),
+        (settings.dest_iters, False),
+    )
+    for iters, clearance in pairs:
         req = request(p, start, (), free_stance(), q, q, iters, "all")
-        seconds += setup.engine.warm_up(req)
+        seconds += setup.engine.warm_up(req._replace(clearance=clearance))
     return seconds
 
 

@@ -7,8 +7,10 @@ minutes on them before planning starts, and a resumed or repeated sweep would sp
 (a killed setup keeps the finished ones) and reuses it on the next run.
 
 An entry's key hashes everything its value depends on: the ladder's spec, the leg geometry,
-the rungs to climb, the package's source files and robot facts (any code change starts a fresh
-cache; stale seeds are never reused), and the versions of the libraries that compute seeds
+the rungs to climb, the source files the seed computation imports (the import closure of
+:mod:`ladderjax.planner.seed_setup` within the package: an edit of them starts a fresh cache,
+so stale seeds are never reused, while an edit of the planner's IK, descent or sweep keeps the
+entries) and the robot facts, and the versions of the libraries that compute seeds
 (mujoco, mink, qpsolvers, daqp; numpy's build changes them at rounding level only, so machines
 with other numpy builds share entries). Entries are
 pickles written atomically (temporary file + rename), so concurrent writers of one key and a
@@ -21,6 +23,7 @@ Where: ``$LADDERJAX_SEED_CACHE`` if set (``off`` disables the cache), else
 
 from __future__ import annotations
 
+import ast
 import functools
 import hashlib
 import logging
@@ -38,7 +41,9 @@ log = logging.getLogger(__name__)
 ENV_VAR = "LADDERJAX_SEED_CACHE"
 PACKAGE_DIR = Path(__file__).resolve().parent.parent
 # Bump to invalidate every entry without a code change (e.g. a new entry layout).
-FORMAT = 1
+FORMAT = 2
+# The modules (relative to the package) whose import closure computes a seed set.
+SEED_ROOTS = ("planner/seed_setup.py",)
 
 
 def default_dir() -> Path | None:
@@ -57,16 +62,52 @@ def _version(package: str) -> str:
         return "absent"
 
 
+def _module_file(package_dir: Path, dotted: str) -> Path | None:
+    """The file of module ``dotted`` (``ladderjax.a.b``) in the package, if there is one."""
+    parts = dotted.split(".")
+    if parts[0] != "ladderjax":
+        return None
+    base = package_dir.joinpath(*parts[1:])
+    for path in (base.with_suffix(".py"), base / "__init__.py"):
+        if path.is_file():
+            return path
+    return None
+
+
+def seed_sources(package_dir: Path | None = None) -> list[Path]:
+    """The package's source files the seed computation imports: the import closure of
+    :data:`SEED_ROOTS` (``from ladderjax.x import y`` follows ``x`` and, where it is a
+    module, ``x.y``; a package's ``__init__`` only where it is imported as a module), sorted."""
+    package_dir = PACKAGE_DIR if package_dir is None else package_dir
+    todo = [package_dir / r for r in SEED_ROOTS if (package_dir / r).is_file()]
+    seen: set[Path] = set()
+    while todo:
+        path = todo.pop()
+        if path in seen:
+            continue
+        seen.add(path)
+        for node in ast.walk(ast.parse(path.read_bytes(), filename=str(path))):
+            names: list[str] = []
+            if isinstance(node, ast.Import):
+                names = [a.name for a in node.names]
+            elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+                names = [node.module] + [f"{node.module}.{a.name}" for a in node.names]
+            for name in names:
+                found = _module_file(package_dir, name)
+                if found is not None and found not in seen:
+                    todo.append(found)
+    return sorted(seen)
+
+
 @functools.cache
 def code_fingerprint() -> str:
-    """Hash of the package's sources and data files and of the libraries seeds come from."""
+    """Hash of the seed computation's sources (:func:`seed_sources`), the package's data
+    files and the libraries seeds come from."""
     h = hashlib.sha256(f"format {FORMAT}\n".encode())
     for name in ("mujoco", "mink", "qpsolvers", "daqp"):
         h.update(f"{name} {_version(name)}\n".encode())
-    files = sorted(
-        p for p in PACKAGE_DIR.rglob("*") if p.suffix in (".py", ".yaml") and p.is_file()
-    )
-    for path in files:
+    data = sorted(p for p in PACKAGE_DIR.rglob("*.yaml") if p.is_file())
+    for path in [*seed_sources(), *data]:
         h.update(str(path.relative_to(PACKAGE_DIR)).encode())
         h.update(hashlib.sha256(path.read_bytes()).digest())
     return h.hexdigest()

@@ -6,8 +6,15 @@ held limb (the hand's push site on the rung top, the ball of the foot on the run
 the ground, each frame level and facing the ladder), a posture task toward the primitive's
 expert nominal posture, a torso orientation task, a CoM task over the feet where the support is
 the feet on the ground alone, the configuration limits and a collision-avoidance limit that
-keeps the legs, the torso and the forearms off the ladder. These seeds are the "ideal" poses of
-the paper's primitives; the planner samples around them. Seeds are computed once per ladder
+keeps the legs, the torso and the forearms off the ladder (and the hands off every ladder geom
+but the rung each holds). Where only the arms move (a foot on a rung), a second collision limit
+keeps the arms and hands off the stringers, the other rungs, the torso and each other.
+
+Every seed is then measured with MuJoCo C (:func:`seed_quality`: hold error, deepest
+penetration into the ladder and between robot geoms); a seed that is itself infeasible is
+logged (WARNING) with its numbers and its worst geom pair, so a ladder whose seeds start the
+planner from a colliding pose is visible before any sampling. These seeds are the "ideal" poses
+of the paper's primitives; the planner samples around them. Seeds are computed once per ladder
 (with the stock robot's model) and reused by every hardware variant, whose own IK and checks
 then adapt them.
 """
@@ -15,14 +22,25 @@ then adapt them.
 from __future__ import annotations
 
 import copy
-from collections.abc import Mapping, Sequence
+import itertools
+import logging
+from collections.abc import Iterator, Mapping, Sequence
+from typing import NamedTuple
 
 import mink
 import mujoco
 import numpy as np
+from mink.limits.collision_avoidance_limit import compute_contact_normal_jacobian
 
 from ladderjax.feasibility.holds import Limb, limb_side
-from ladderjax.feasibility.pairs import self_pairs, subtree_bodies
+from ladderjax.feasibility.pairs import (
+    GeomPairs,
+    link_bodies,
+    robot_geoms,
+    self_pairs,
+    subtree_bodies,
+    world_geoms,
+)
 from ladderjax.ladder.geometry import rung_points
 from ladderjax.ladder.spec import LadderSpec
 from ladderjax.planner.holdspec import HoldSpec
@@ -39,6 +57,10 @@ from ladderjax.robot.names import (
     hand_site,
 )
 
+log = logging.getLogger(__name__)
+
+# Seeds per step: the best measured one and the best arms-only one (see primitive_seeds).
+SEED_ALTERNATIVES = 2
 # Our choices, tuned on the paper's range: enough steps for the warm-started chain to converge.
 MINK_STEPS = 150
 MINK_DT = 0.05
@@ -50,6 +72,20 @@ LEG_CLEARANCE_M = 0.01
 ARM_RESTARTS = 4  # perturbed arm starts, beside the previous and the standing arms
 ARM_PERTURB_RAD = 0.6
 ARM_SEED = 0  # the perturbations are reproducible
+# Where the best of those starts still misses a hand's hold or leaves an arm in a collision,
+# up to this many more perturbed starts, stopping at the first that is clean.
+EXTRA_ARM_RESTARTS = 6
+ARM_CLEARANCE_M = 0.005  # arms and hands vs the ladder and the body in the arms-only step
+ARM_DETECTION_M = 0.04  # the arm pairs' limit acts from this distance on
+# The previous seed's body goes to the sagittal pose in this many stages, the arms following
+# their hands' previous holds for a few mink steps at each: the arms-only step's first start.
+POLISH_STEPS = 150  # whole-body mink steps after the arms-only step (all collision limits)
+FOLLOW_STAGES = 8
+FOLLOW_STEPS = 15
+# A seed is reported as infeasible beyond these (hold error; penetration of any checked pair).
+HOLD_TOL_M = 0.005
+PENETRATION_TOL_M = 0.0
+QUALITY_DISTMAX_M = 1e-3  # mj_geomDistance resolves distances up to this (penetration only)
 # Joints a sagittal pose sets besides the root: the waist and every leg joint (hip yaw and ankle
 # roll at their standing values).
 LEG_POSE_JOINTS = (
@@ -110,6 +146,201 @@ def avoid_pairs(model: mujoco.MjModel) -> list[tuple[list[str], list[str]]]:
         if any((b1 in a and b2 in b) or (b2 in a and b1 in b) for a, b in groups):
             pairs.append(([model.geom(g1).name], [model.geom(g2).name]))
     return pairs
+
+
+def _geom_ids(model: mujoco.MjModel, bodies: set[int]) -> list[int]:
+    return np.flatnonzero(np.isin(model.geom_bodyid, sorted(bodies))).tolist()
+
+
+def _link_geoms(model: mujoco.MjModel, limb: Limb) -> list[int]:
+    """Geoms of a limb's holding link, as the feasibility check counts them: a hand's wrist
+    pitch subtree (housing, palm, fingers), a foot and its ankle roll body."""
+    return _geom_ids(model, link_bodies(model, limb))
+
+
+def _held_geom(model: mujoco.MjModel, spec: HoldSpec) -> int:
+    """The world geom a hold touches: its rung, or the floor."""
+    name = "floor" if spec.kind == "ground" else f"ladder_rung{spec.rung}"
+    return int(model.geom(name).id)
+
+
+def _intended(model: mujoco.MjModel, stance: Mapping[Limb, HoldSpec]) -> set[tuple[int, int]]:
+    """(robot geom, world geom) pairs a stance's holds touch on purpose."""
+    out = set()
+    for limb, spec in stance.items():
+        world = _held_geom(model, spec)
+        out |= {(g, world) for g in _link_geoms(model, limb)}
+    return out
+
+
+def _arm_geoms(model: mujoco.MjModel) -> list[int]:
+    """Geoms of both arms: the shoulder pitch subtrees (upper arm, forearm, hand, fingers)."""
+    bodies = set()
+    for side in "LR":
+        bodies |= subtree_bodies(model, model.body(f"Body_{side}SP").id)
+    return _geom_ids(model, bodies)
+
+
+def _ladder_geoms(model: mujoco.MjModel) -> list[int]:
+    return [g for g in range(model.ngeom) if model.geom(g).name.startswith("ladder")]
+
+
+def arm_avoid_pairs(
+    model: mujoco.MjModel, stance: Mapping[Limb, HoldSpec], checked: GeomPairs | None = None
+) -> list[tuple[list[int], list[int]]]:
+    """Geom pairs kept apart where only the arms move: every arm and hand geom against the
+    stringers and the rungs (a hand's own rung excepted for that hand's link), and the checked
+    self pairs (:func:`~ladderjax.feasibility.pairs.self_pairs`) with an arm geom in them
+    (arms vs torso, pelvis, thighs, head and each other); ``checked``: those self pairs if
+    already built."""
+    arms = _arm_geoms(model)
+    intended = _intended(model, stance)
+    pairs: list[tuple[list[int], list[int]]] = [
+        ([g], [w]) for g in arms for w in _ladder_geoms(model) if (g, w) not in intended
+    ]
+    arm_set = set(arms)
+    checked = self_pairs(model) if checked is None else checked
+    for g1, g2 in zip(checked.geom1.tolist(), checked.geom2.tolist(), strict=True):
+        if g1 in arm_set or g2 in arm_set:
+            pairs.append(([g1], [g2]))
+    return pairs
+
+
+class SeedQuality(NamedTuple):
+    """How far a seed is from being feasible by itself (MuJoCo C's distances).
+
+    Attributes:
+        hold_error_m: Largest distance from a held limb's contact site (a hand's push point,
+            a foot's ball on a rung, a sole on the ground) to its hold.
+        env_penetration_m: Deepest penetration (>= 0) of a robot geom into the floor or the
+            ladder, the pairs the stance's holds intend excepted.
+        self_penetration_m: Deepest penetration (>= 0) among the checked self pairs.
+        worst_pair: (geom, geom) names of the deepest pair of either kind; empty names if
+            nothing penetrates.
+    """
+
+    hold_error_m: float
+    env_penetration_m: float
+    self_penetration_m: float
+    worst_pair: tuple[str, str]
+
+    @property
+    def penetration_m(self) -> float:
+        """The deeper of the two penetrations."""
+        return max(self.env_penetration_m, self.self_penetration_m)
+
+    def feasible(
+        self, hold_tol_m: float = HOLD_TOL_M, penetration_tol_m: float = PENETRATION_TOL_M
+    ) -> bool:
+        """Whether every hold is met within ``hold_tol_m`` and nothing penetrates deeper than
+        ``penetration_tol_m``."""
+        return self.hold_error_m <= hold_tol_m and self.penetration_m <= penetration_tol_m
+
+
+class _Probe:
+    """The geom pairs :func:`seed_quality` measures in one scene (built once: the self pairs
+    take a while), and a ``MjData`` to measure them in."""
+
+    def __init__(self, model: mujoco.MjModel):
+        self.model = model
+        self.data = mujoco.MjData(model)
+        world = world_geoms(model).tolist()
+        self.env = [(int(r), int(w)) for r in robot_geoms(model).tolist() for w in world]
+        checked = self_pairs(model)
+        self.self_ = list(zip(checked.geom1.tolist(), checked.geom2.tolist(), strict=True))
+        self.arms = set(_arm_geoms(model))
+
+    def _deepest(
+        self, pairs: Sequence[tuple[int, int]], skip: set[tuple[int, int]]
+    ) -> tuple[float, tuple[int, int] | None]:
+        depth, worst = 0.0, None
+        for g1, g2 in pairs:
+            if (g1, g2) in skip:
+                continue
+            d = mujoco.mj_geomDistance(self.model, self.data, g1, g2, QUALITY_DISTMAX_M, None)
+            if -d > depth:
+                depth, worst = -d, (g1, g2)
+        return depth, worst
+
+    def _names(self, pair: tuple[int, int] | None) -> tuple[str, str]:
+        if pair is None:
+            return ("", "")
+        return (self.model.geom(pair[0]).name, self.model.geom(pair[1]).name)
+
+    def _pose(self, q: np.ndarray) -> None:
+        self.data.qpos[:] = q
+        mujoco.mj_kinematics(self.model, self.data)
+
+    def quality(
+        self, ladder: LadderSpec, stance: Mapping[Limb, HoldSpec], q: np.ndarray
+    ) -> SeedQuality:
+        self._pose(q)
+        error = 0.0
+        for limb, spec in stance.items():
+            site, target, _ = _frame(limb, spec, ladder)
+            error = max(error, float(np.linalg.norm(self.data.site(site).xpos - target)))
+        env, env_pair = self._deepest(self.env, _intended(self.model, stance))
+        own, own_pair = self._deepest(self.self_, set())
+        worst = env_pair if env >= own else own_pair
+        return SeedQuality(error, env, own, self._names(worst))
+
+    def arm_penetration_m(self, stance: Mapping[Limb, HoldSpec], q: np.ndarray) -> float:
+        """Deepest penetration of a pair with an arm geom in it (what the arms can change)."""
+        self._pose(q)
+        arms = self.arms
+        env = [p for p in self.env if p[0] in arms]
+        own = [p for p in self.self_ if p[0] in arms or p[1] in arms]
+        return max(
+            self._deepest(env, _intended(self.model, stance))[0], self._deepest(own, set())[0]
+        )
+
+
+def seed_quality(
+    model: mujoco.MjModel,
+    ladder: LadderSpec,
+    stance: Mapping[Limb, HoldSpec],
+    q: np.ndarray,
+) -> SeedQuality:
+    """Measure a seed with MuJoCo C: how far its held limbs are from their holds and how deep
+    its geoms are inside the ladder, the floor or each other.
+
+    The environment pairs are every robot geom against every world geom, without the pairs a
+    hold intends (a hand's wrist, palm and fingers on its rung, a foot and its ankle on its
+    rung or on the floor), as in :mod:`ladderjax.feasibility.check`; the self pairs are
+    :func:`~ladderjax.feasibility.pairs.self_pairs`. Distances come from ``mj_geomDistance``
+    with a 1 mm ``distmax`` (only penetrations are resolved).
+
+    Args:
+        model: The scene.
+        ladder: The ladder.
+        stance: Every held limb's hold.
+        q: The configuration.
+
+    Returns:
+        The measurement.
+    """
+    return _Probe(model).quality(ladder, stance, q)
+
+
+def _report(
+    ladder: LadderSpec, step: Step, quality: SeedQuality, hold_tol_m: float = HOLD_TOL_M
+) -> None:
+    """Log a seed that is itself infeasible (WARNING)."""
+    if quality.feasible(hold_tol_m):
+        return
+    log.warning(
+        "seed of %s (cycle %d) on ladder incline %.1f deg, rung spacing %.3f m is infeasible: "
+        "hold error %.1f mm, ladder penetration %.1f mm, self penetration %.1f mm "
+        "(worst pair %s / %s)",
+        step.primitive.name,
+        step.cycle,
+        ladder.incline_deg,
+        ladder.rung_spacing_m,
+        quality.hold_error_m * 1e3,
+        quality.env_penetration_m * 1e3,
+        quality.self_penetration_m * 1e3,
+        *quality.worst_pair,
+    )
 
 
 def _mink_model(model: mujoco.MjModel) -> mujoco.MjModel:
@@ -194,6 +425,80 @@ def _tasks(
     return tasks
 
 
+class _Clearance(mink.Limit):
+    """Keeps geom pairs apart in mink's QP, in displacement units.
+
+    mink 1.3.0's ``CollisionAvoidanceLimit`` bounds the approach of a pair by
+    ``gain * (d - d_min) / dt`` while its QP's unknown is the displacement ``dq`` (not the
+    velocity), so a pair farther than ``d_min`` may close ``1 / dt`` times its margin in one
+    step (a shin at 14 mm from a rung ends 14 mm inside it after one step), and a pair closer
+    than ``d_min`` gets a bound of 0, which the curvature of the geoms' surfaces lets drift
+    into penetration step after step. Here a pair may close ``gain`` of its margin per step,
+    and a pair inside ``d_min`` (or penetrating) must open by ``gain`` of its deficit, at most
+    ``push_m`` per step; :meth:`compute_qp_inequalities` with ``push`` off bounds it by 0
+    instead (the fallback where pushing out leaves the QP without a solution). The pairs and
+    their filtering (same body or weld, parent and child, contype) are mink's; only pairs
+    within detection distance (bounding spheres first) become rows."""
+
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        pairs: Sequence[tuple[Sequence[int | str], Sequence[int | str]]],
+        minimum_m: float,
+        detection_m: float,
+        gain: float = 0.5,
+        push_m: float = 0.002,
+    ):
+        ids = mink.CollisionAvoidanceLimit(model, pairs).geom_id_pairs
+        self.model = model
+        self.g1 = np.array([p[0] for p in ids], dtype=int)
+        self.g2 = np.array([p[1] for p in ids], dtype=int)
+        rbound = model.geom_rbound
+        self.rsum = rbound[self.g1] + rbound[self.g2]
+        self.unbounded = (rbound[self.g1] <= 0.0) | (rbound[self.g2] <= 0.0)
+        self.minimum_m, self.detection_m = minimum_m, detection_m
+        self.gain, self.push_m = gain, push_m
+        self.push = True
+        self._fromto = np.empty(6)
+        self._normal = np.empty(3)
+        self._jac = (np.empty((3, model.nv)), np.empty((3, model.nv)))
+
+    def compute_qp_inequalities(
+        self, configuration: mink.Configuration, dt: float
+    ) -> mink.Constraint:
+        del dt  # bounds on the displacement
+        model, data = self.model, configuration.data
+        diff = data.geom_xpos[self.g1] - data.geom_xpos[self.g2]
+        reach = self.rsum + self.detection_m
+        near = self.unbounded | (np.einsum("ij,ij->i", diff, diff) <= reach * reach)
+        rows, bounds = [], []
+        floor = -self.push_m if self.push else 0.0
+        for g1, g2 in zip(self.g1[near].tolist(), self.g2[near].tolist(), strict=True):
+            dist = mujoco.mj_geomDistance(model, data, g1, g2, self.detection_m, self._fromto)
+            if dist >= self.detection_m - 1e-12:
+                continue
+            row = compute_contact_normal_jacobian(
+                model, data, g1, g2, self._fromto, self._normal, *self._jac
+            )
+            rows.append(-row if dist >= 0.0 else row)
+            bounds.append(max(self.gain * (dist - self.minimum_m), floor))
+        if not rows:
+            return mink.Constraint()
+        return mink.Constraint(G=np.array(rows), h=np.array(bounds))
+
+
+def _body_at(q_from: np.ndarray, q_to: np.ndarray, body_adr: np.ndarray, t: float) -> np.ndarray:
+    """``q_from`` with its root and ``body_adr`` joints a fraction ``t`` of the way to
+    ``q_to``'s (the root orientation by normalized linear interpolation)."""
+    out = np.array(q_from)
+    out[:3] = (1.0 - t) * q_from[:3] + t * q_to[:3]
+    a, b = q_from[3:7], q_to[3:7]
+    quat = (1.0 - t) * a + t * (b if np.dot(a, b) >= 0.0 else -b)
+    out[3:7] = quat / np.linalg.norm(quat)
+    out[body_adr] = (1.0 - t) * q_from[body_adr] + t * q_to[body_adr]
+    return out
+
+
 class _Chain:
     """mink's state for one ladder's chain of seeds: the configuration, the limits, and which
     degrees of freedom move (the fingers never do; with the body held at a sagittal pose only
@@ -203,15 +508,9 @@ class _Chain:
         self.model = model
         self.ladder = ladder
         self.cfg = mink.Configuration(model, np.array(q_start))
-        self.limits = [
-            mink.ConfigurationLimit(model),
-            mink.CollisionAvoidanceLimit(
-                model,
-                avoid_pairs(model),
-                minimum_distance_from_collisions=LEG_CLEARANCE_M,
-                collision_detection_distance=0.05,
-            ),
-        ]
+        self.config_limit = mink.ConfigurationLimit(model)
+        self.body_pairs = avoid_pairs(model)
+        self.checked = self_pairs(model)
         moved = {int(model.joint(ROOT_JOINT).id)} | {int(model.joint(j).id) for j in BODY_JOINTS}
         arms = {int(model.joint(j).id) for side in "LR" for j in ARM_JOINTS[side]}
         jnt = model.dof_jntid
@@ -225,6 +524,74 @@ class _Chain:
             for k, v in self.frozen.items()
         }
         self.arm_adr = np.array([int(model.jnt_qposadr[j]) for j in sorted(arms)])
+        self.arm_range = np.array([model.jnt_range[j] for j in sorted(arms)])
+
+    def limits(self, stance: Mapping[Limb, HoldSpec], arms_only: bool) -> list[mink.Limit]:
+        """The limits of a seed toward ``stance``: the configuration limits and collision
+        limits (:class:`_Clearance`). The arms and hands stay ``ARM_CLEARANCE_M`` off the
+        ladder (but a hand's own rung) and the body (:func:`arm_avoid_pairs`); with the whole
+        body moving, the legs, the torso and the forearms also stay ``LEG_CLEARANCE_M`` off
+        the ladder (:func:`avoid_pairs`)."""
+        arms = _Clearance(
+            self.model,
+            arm_avoid_pairs(self.model, stance, self.checked),
+            ARM_CLEARANCE_M,
+            ARM_DETECTION_M,
+        )
+        if arms_only:
+            return [self.config_limit, arms]
+        body = _Clearance(self.model, self.body_pairs, LEG_CLEARANCE_M, 0.05)
+        return [self.config_limit, body, arms]
+
+    def _step(
+        self, tasks: Sequence[mink.Task], limits: Sequence[mink.Limit], arms_only: bool
+    ) -> np.ndarray | None:
+        """One mink velocity; where pushing penetrating pairs out leaves the QP without a
+        solution, the step that only keeps them from getting deeper; ``None`` if neither."""
+        clearances = [limit for limit in limits if isinstance(limit, _Clearance)]
+        for push in (True, False):
+            for limit in clearances:
+                limit.push = push
+            try:
+                return mink.solve_ik(
+                    self.cfg,
+                    tasks,
+                    MINK_DT,
+                    "daqp",
+                    damping=1e-3,
+                    limits=list(limits),
+                    constraints=[self.freeze[arms_only]],
+                )
+            except mink.NoSolutionFound:
+                continue
+            finally:
+                for limit in clearances:
+                    limit.push = True
+        return None
+
+    def follow(
+        self,
+        q_prev: np.ndarray,
+        q_body: np.ndarray,
+        body_adr: np.ndarray,
+        step: Step,
+        prev: Mapping[Limb, HoldSpec],
+    ) -> np.ndarray:
+        """The arms carried along while the body goes from the previous seed ``q_prev`` to
+        ``q_body``'s root and ``body_adr`` joints in ``FOLLOW_STAGES`` stages, the hands kept
+        on their previous holds under the arms' collision limit of ``prev``: a start of the
+        arms that comes out of no collision the body's jump would have put it in (the arms
+        keeping their joint values while the torso moves by centimetres end inside the
+        stringers or the chest, which a collision limit cannot undo)."""
+        hands: dict[Limb, HoldSpec] = {k: v for k, v in prev.items() if k.endswith("hand")}
+        limits = self.limits(prev, arms_only=True)
+        q = np.array(q_prev)
+        for t in np.linspace(0.0, 1.0, FOLLOW_STAGES + 1)[1:]:
+            arms = q[self.arm_adr]
+            q = _body_at(q_prev, q_body, body_adr, float(t))
+            q[self.arm_adr] = arms
+            q = self.run(q, step, hands, [({}, FOLLOW_STEPS)], True, q, limits)
+        return q
 
     def run(
         self,
@@ -234,25 +601,24 @@ class _Chain:
         targets: Sequence[tuple[Mapping[str, np.ndarray], int]],
         arms_only: bool,
         nominal: np.ndarray | None,
+        limits: Sequence[mink.Limit],
     ) -> np.ndarray:
-        """mink from ``q_from`` through ``targets`` (moving limbs' waypoints, steps each). The
-        arms alone move without the collision limit: started wherever the torso's move left
-        them, a hand inside a rung could not leave it otherwise."""
+        """mink from ``q_from`` through ``targets`` (moving limbs' waypoints, steps each), the
+        last of them (the holds) under ``limits`` (:meth:`limits` of this stance), the others
+        under the configuration limits alone: the waypoints lead the moving limbs around the
+        rungs, where a collision limit would wedge a hand under the rung it passes, and the
+        last stage pushes whatever they leave in a collision out (:class:`_Clearance`)."""
         cfg = self.cfg
         cfg.update(q_from)
-        limits = self.limits[:1] if arms_only else self.limits
-        for moving, steps_here in targets:
+        for k, (moving, steps_here) in enumerate(targets):
             tasks = _tasks(self.model, self.ladder, step, stance, cfg.q, moving, nominal)
+            limits_here = limits if k == len(targets) - 1 else [self.config_limit]
             for _ in range(steps_here):
-                vel = mink.solve_ik(
-                    cfg,
-                    tasks,
-                    MINK_DT,
-                    "daqp",
-                    damping=1e-3,
-                    limits=limits,
-                    constraints=[self.freeze[arms_only]],
-                )
+                vel = self._step(tasks, limits_here, arms_only)
+                if vel is None:
+                    # Stuck (the limits leave no step): this start ends here, and the
+                    # caller's measurement judges where it got.
+                    return np.array(cfg.q)
                 vel[self.frozen[arms_only]] = 0.0
                 cfg.integrate_inplace(vel, MINK_DT)
         return np.array(cfg.q)
@@ -294,6 +660,35 @@ def _targets(
     return targets
 
 
+def _score(quality: SeedQuality) -> tuple[bool, float]:
+    """Order of finished seeds: feasible ones first, then by hold error plus penetration."""
+    return (not quality.feasible(), quality.hold_error_m + quality.penetration_m)
+
+
+def _rank(probe: _Probe, ladder: LadderSpec, stance: Mapping[Limb, HoldSpec], q: np.ndarray):
+    """Order of an arms-only result among restarts: clean ones (hands within ``HOLD_TOL_M``,
+    no arm in a collision) first, then by hand error, then by the arms' penetration."""
+    hand = _hand_error_m(probe.model, ladder, stance, q)
+    depth = probe.arm_penetration_m(stance, q)
+    return (hand > HOLD_TOL_M or depth > PENETRATION_TOL_M, round(hand, 4), depth, hand)
+
+
+def _perturbed(
+    bases: Sequence[np.ndarray],
+    arm_adr: np.ndarray,
+    arm_range: np.ndarray,
+    rng: np.random.Generator,
+) -> Iterator[np.ndarray]:
+    """Arm starts: the bases in turn with their arm joints moved by up to ``ARM_PERTURB_RAD``,
+    within the joint ranges (a start outside them leaves mink's QP with the collision rows no
+    step)."""
+    for k in itertools.count():
+        start = np.array(bases[k % len(bases)])
+        start[arm_adr] += rng.uniform(-ARM_PERTURB_RAD, ARM_PERTURB_RAD, len(arm_adr))
+        start[arm_adr] = np.clip(start[arm_adr], arm_range[:, 0], arm_range[:, 1])
+        yield start
+
+
 def primitive_seeds(
     model: mujoco.MjModel,
     ladder: LadderSpec,
@@ -307,8 +702,10 @@ def primitive_seeds(
     Stances with a foot on a rung start from the sagittal pose (:mod:`.sagittal`) whose legs
     clear the rungs: the root, the waist and the legs take it and only the arms move in mink
     (mink moving the legs as well folds them back into the rung above the foot; the planner's
-    IK closes the pose's few millimetres at the feet), from a few starts of the arms, keeping
-    the one whose hands end nearest their holds.
+    IK closes the pose's few millimetres at the feet), under a collision limit that keeps the
+    arms and hands off the stringers, the other rungs and the body, from a few starts of the
+    arms (more where none is clean), keeping the best by hand error, then penetration. Every
+    seed is measured (:func:`seed_quality`) and logged as a WARNING if it is itself infeasible.
 
     Args:
         model: The scene (this robot variant + this ladder).
@@ -319,11 +716,17 @@ def primitive_seeds(
         n_steps: mink steps per seed.
 
     Returns:
-        (len(steps), nq) seeds.
+        (len(steps), SEED_ALTERNATIVES, nq) seeds: per step the best measured seed first, then
+        the best arms-only result (the sagittal pose's legs kept; the same seed again for a
+        stance with both feet on the ground). The planner draws its samples around both:
+        the whole-body polish fixes the arms and the hands but may fold the stepping shin into
+        the rung above (placeLFoot on 80 deg / 0.25 m: 0.8 mm hand error, shin 20 mm in rung
+        1), where the sagittal legs clear it (benchmarks/RESULTS.md, "Destinations").
     """
     model = _mink_model(model)
     chain = _Chain(model, ladder, q_start)
     search = Search(model, ladder, q_start)
+    probe = _Probe(model)
     rng = np.random.default_rng(ARM_SEED)
     body_adr = np.array([int(model.joint(j).qposadr[0]) for j in LEG_POSE_JOINTS], dtype=int)
     seeds = []
@@ -332,26 +735,41 @@ def primitive_seeds(
     for step, stance in zip(steps, holds, strict=True):
         on_rung = any(s.kind == "rung" for limb, s in stance.items() if limb.endswith("foot"))
         targets = _targets(step, stance, prev, ladder, on_rung, n_steps)
+        limits = chain.limits(stance, arms_only=on_rung)
         if not on_rung:
-            q = chain.run(q, step, stance, targets, arms_only=False, nominal=None)
+            q = chain.run(q, step, stance, targets, False, None, limits)
+            alternative = q
         else:
             pose = search.search(stance)
+            q_prev = q
             q = np.array(q)
             q[:7] = pose.qpos[:7]
             q[body_adr] = pose.qpos[body_adr]
-            # The arms from their previous joint values, the standing arms, and perturbations.
-            starts = [q, _with_arms(q, q_start, chain.arm_adr)]
-            for k in range(ARM_RESTARTS):
-                start = np.array(starts[k % 2])
-                start[chain.arm_adr] += rng.uniform(
-                    -ARM_PERTURB_RAD, ARM_PERTURB_RAD, len(chain.arm_adr)
-                )
-                starts.append(start)
-            results = [
-                chain.run(x, step, stance, targets, arms_only=True, nominal=q) for x in starts
-            ]
-            errors = [_hand_error_m(model, ladder, stance, x) for x in results]
-            q = results[int(np.argmin(errors))]
-        seeds.append(np.array(q))
+            # The arms carried along from the previous seed, from their previous joint values,
+            # the standing arms, and perturbations of the latter two.
+            bases = [q, _with_arms(q, q_start, chain.arm_adr)]
+            fixed = [chain.follow(q_prev, q, body_adr, step, prev)] if prev else []
+            fixed += bases
+            perturbed = _perturbed(bases, chain.arm_adr, chain.arm_range, rng)
+            best, best_rank = q, None
+            for k in range(len(fixed) + ARM_RESTARTS + EXTRA_ARM_RESTARTS):
+                if k >= len(fixed) + ARM_RESTARTS and best_rank is not None and not best_rank[0]:
+                    break  # the further restarts only run while no result is clean
+                start = fixed[k] if k < len(fixed) else next(perturbed)
+                result = chain.run(start, step, stance, targets, True, q, limits)
+                rank = _rank(probe, ladder, stance, result)
+                if best_rank is None or rank < best_rank:
+                    best, best_rank = result, rank
+            # The whole body, under every collision limit, from there and from the sagittal
+            # pose: the torso and the legs may give the arms the room the sagittal pose left
+            # them without, and the feet close the pose's few millimetres. The best measured
+            # of the three is kept.
+            full = chain.limits(stance, False)
+            polished = chain.run(best, step, stance, [({}, POLISH_STEPS)], False, best, full)
+            whole = chain.run(q, step, stance, [({}, 2 * POLISH_STEPS)], False, q, full)
+            q = min((best, polished, whole), key=lambda x: _score(probe.quality(ladder, stance, x)))
+            alternative = best
+        _report(ladder, step, probe.quality(ladder, stance, q))
+        seeds.append(np.stack([q, alternative]))
         prev = stance
     return np.stack(seeds)

@@ -100,8 +100,18 @@ PLAN_COLUMNS: tuple[Column, ...] = (
     Column("blocking_stage", "str", "where it failed: lift/destination/waypoint/path or ''"),
     Column("blocking_constraint", "str", "constraint that blocked it most, or ''"),
     Column("blocking_detail", "str", "its element, e.g. 'Body_RKP_shin0 / ladder_rung2'"),
+    *(
+        Column(
+            f"rejected_{c}",
+            "int",
+            f"samples of the blocking step whose first failing constraint was {c} (0 if none)",
+        )
+        for c in BLOCKING_CONSTRAINTS
+    ),
     Column("plan_path", "str", "saved plan file, relative to the results folder"),
 )
+# The per-constraint rejection counts of the blocking step, in BLOCKING_CONSTRAINTS order.
+REJECTED_COLUMNS: tuple[str, ...] = tuple(f"rejected_{c}" for c in BLOCKING_CONSTRAINTS)
 PHYSICS_COLUMNS: tuple[Column, ...] = (
     Column(
         "physics_completed",
@@ -158,6 +168,12 @@ _KIND_DOC: dict[ColumnKind, str] = {
 _ALLOWED_VALUES: dict[str, tuple[str, ...]] = {
     "blocking_stage": ("", *BLOCKING_STAGES),
     "blocking_constraint": ("", *BLOCKING_CONSTRAINTS),
+}
+# The ladder's ranges (ladderjax.ladder.spec.LadderSpec: incline 45..90 deg, rung spacing in
+# (0, 1] m): (low, high, low excluded). Kept here: the report imports nothing of the model.
+_RANGES: dict[str, tuple[float, float, bool]] = {
+    "incline_deg": (45.0, 90.0, False),
+    "rung_spacing_m": (0.0, 1.0, True),
 }
 # Columns that may hold NaN (a run that never reported a time; a row not validated).
 _NAN_ALLOWED = frozenset({"plan_time_s", "physics_peak_torque_fraction"})
@@ -237,10 +253,17 @@ def _check_values(df: pd.DataFrame, where: str) -> None:
                 f"n_planned >= {n_min} (n_planned = {n_planned[i]})",
                 where,
             )
-    for name in ("plan_time_s", "attempts"):
+    for name in ("plan_time_s", "attempts", "seed", *REJECTED_COLUMNS):
         negative = df[name].to_numpy() < 0
         if negative.any():
             raise _bad(name, _first_bad(column(df, name), negative), ">= 0", where)
+    for name, (lo, hi, lo_open) in _RANGES.items():
+        values = df[name].to_numpy()
+        outside = ((values <= lo) if lo_open else (values < lo)) | (values > hi)
+        if outside.any():
+            lo_txt = f"> {lo:g}" if lo_open else f">= {lo:g}"
+            allowed = f"a number {lo_txt} and <= {hi:g} (a ladder's range)"
+            raise _bad(name, _first_bad(column(df, name), outside), allowed, where)
     for name, allowed in _ALLOWED_VALUES.items():
         unknown = ~df[name].isin(allowed).to_numpy()
         if unknown.any():
@@ -288,7 +311,9 @@ def validate_results(df: pd.DataFrame, where: str = "") -> pd.DataFrame:
 
     Numeric columns are converted (an int column where a float is expected, whole-valued floats
     where an int is expected); anything else that does not fit is an error. Besides the kinds,
-    it checks that ``mounted`` and ``fully_solved`` agree with ``n_planned``, that
+    it checks that ``mounted`` and ``fully_solved`` agree with ``n_planned``, that the ladders
+    are in a ladder's ranges (incline 45-90 deg, spacing in (0, 1] m), that seeds, times,
+    attempts and rejection counts are not negative, that
     ``blocking_stage`` and ``blocking_constraint`` hold known values, that each
     (variant, ladder, seed) has one row, and that a variant's parameters agree between its rows.
     The optional physics columns are all present or all absent; when present,

@@ -53,8 +53,10 @@ def check_settings(settings: PlannerSettings) -> None:
     _check_int("rungs", settings.rungs, 0)
     _check_int("max_attempts", settings.max_attempts, 1)
     limit = settings.time_limit_s
+    if limit is None:
+        return
     if isinstance(limit, bool) or not isinstance(limit, (int, float)) or not limit > 0:
-        raise _bad("time_limit_s", limit, "a number > 0")
+        raise _bad("time_limit_s", limit, "a number > 0 (or none: the work budget alone)")
 
 
 @dataclass(frozen=True)

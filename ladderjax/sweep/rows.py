@@ -43,6 +43,13 @@ def blocking_columns(status: PrimitiveStatus | None) -> dict[str, str]:
     }
 
 
+def rejected_columns(status: PrimitiveStatus | None) -> dict[str, int]:
+    """``rejected_<constraint>``: how many samples of the blocking step each constraint type
+    rejected first (zeros when nothing failed or the step evaluated none)."""
+    reasons = {} if status is None else status.reasons
+    return {f"rejected_{c}": int(reasons.get(c, 0)) for c in BLOCKING_CONSTRAINTS}
+
+
 def first_not_planned(plan: Plan) -> PrimitiveStatus | None:
     """The failed primitive, else the first one not planned, else ``None``."""
     failed = plan.first_failure()
@@ -83,6 +90,7 @@ def result_row(
         "plan_time_s": float(plan.timings.get("wall_s", float("nan"))),
         "attempts": int(plan.attempts),
         **blocking_columns(first_not_planned(plan)),
+        **rejected_columns(first_not_planned(plan)),
         "plan_path": plan_path,
     }
 

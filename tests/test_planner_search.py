@@ -1,0 +1,227 @@
+"""The planner finds what exists: destinations that the old planner gave up on, re-checked by
+independent oracles, and a work budget that gives the same plan however it is run.
+
+What is tested here (issue 17's must-show):
+
+* placeLFoot's destination on 80 deg / 0.25 m for the stock robot, where the planner's 50
+  samples used to be 0/50 feasible, is found within the default work budget (at most
+  ``DEFAULT_ATTEMPTS`` rounds of the planner's samples, seed 0, from its mink seed) and re-checks
+  feasible at all three stances the planner requires (new, landing, placeRFoot's lift) with
+  MuJoCo's C engine (contacts; ``mj_geomDistance`` of every unintended environment pair and
+  every checked self pair) and scipy's HiGHS (the max-margin equilibrium + torque + grip LP);
+* attribution by constraint: the blocking constraint is the type that rejected most samples;
+* with the default work budget (no wall-clock cutoff) a plan does not depend on the batch or
+  the chunk of problems it is planned with, nor on the machine's load (tests/test_plan_checks.py
+  and tests/test_sweep.py re-check plans and sweeps).
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+from collections import Counter
+from dataclasses import replace
+
+import jax
+import jax.numpy as jnp
+import mujoco
+import numpy as np
+import pytest
+from highs_oracle import highs_margin
+from mujoco import mjx
+
+from ladderjax.feasibility.check import Reason, intended_pairs, stance_equilibrium
+from ladderjax.feasibility.contact import check_contacts
+from ladderjax.feasibility.holds import Stance
+from ladderjax.feasibility.kinematics import kinematics
+from ladderjax.ladder.spec import LadderSpec
+from ladderjax.planner.budget import DEFAULT_ATTEMPTS
+from ladderjax.planner.descent import (
+    PlannerSettings,
+    _failure,
+    destination_samples,
+    plan_problem,
+    problem_rng,
+    sample_request,
+)
+from ladderjax.planner.engine import Response, run_batched, run_sequential
+from ladderjax.planner.holdspec import free_stance
+from ladderjax.planner.run import build_setup, warm_up
+from ladderjax.variants.hardware import HardwareVariant
+
+LADDER = LadderSpec(incline_deg=80.0, rung_spacing_m=0.25)
+SETTINGS = PlannerSettings(seed=0)  # the paper's 50 samples, the default work budget
+PLACE_LFOOT = 1
+# One engine batch for every test here (one compile): the 50 samples run in 7 calls of 8; a
+# sequential evaluation pads its one sample to 8.
+BATCH = 8
+
+
+@pytest.fixture(scope="module")
+def setup():
+    s = build_setup([LADDER], [HardwareVariant()], SETTINGS, batch=BATCH)
+    warm_up(s, SETTINGS)
+    return s
+
+
+def _row(stance: Stance, j: int) -> Stance:
+    return Stance(*(np.asarray(f)[j] for f in stance))
+
+
+@pytest.fixture(scope="module")
+def found(setup):
+    """Rounds of the planner's placeLFoot destination samples (its own draws, seed 0) until
+    one is feasible, at most the default budget's attempts; the planner's pick (the feasible
+    sample closest to the seed) and its three stances."""
+    p = setup.problems[0]
+    rng = problem_rng(p, SETTINGS.seed)
+    for attempt in range(DEFAULT_ATTEMPTS):
+        dest = destination_samples(p, PLACE_LFOOT, p.holds[PLACE_LFOOT - 1], rng, SETTINGS)
+        req = sample_request(
+            p, rng, SETTINGS, dest.stances, dest.also, free_stance(), dest.seed_q, 1.0,
+            dest.com_shift_m,
+        )  # fmt: skip
+        resp = setup.engine.evaluate(req)
+        ok = np.flatnonzero(resp.feasible)
+        if ok.size:
+            adr = p.body_qpos_adr
+            dist = np.linalg.norm(resp.q[ok][:, adr] - dest.seed_q[ok][:, adr], axis=1)
+            j = int(ok[np.argmin(dist)])
+            stances = [dest.stances[j], *(a[j] for a in dest.also)]
+            return p, resp.q[j], stances, attempt, int(ok.size)
+    pytest.fail(f"no feasible placeLFoot destination in {DEFAULT_ATTEMPTS} x 50 samples")
+
+
+def test_place_lfoot_destination_found_within_the_default_budget(found) -> None:
+    _, q, stances, attempt, n_ok = found
+    assert attempt < DEFAULT_ATTEMPTS and n_ok >= 1
+    assert len(stances) == 3  # new, landing, placeRFoot's lift
+    assert np.all(np.isfinite(q))
+
+
+def test_place_lfoot_destination_in_mujoco_c(setup, found) -> None:
+    """Contacts within the check's tolerance and no unintended penetration, in MuJoCo C."""
+    p, q, stances, _, _ = found
+    model = p.model
+    ctx = setup.engine.ctx
+    data = mujoco.MjData(model)
+    data.qpos[:] = q
+    mujoco.mj_kinematics(model, data)
+    fromto = np.zeros(6)
+    for st in stances:
+        for limb in np.flatnonzero(st.active):
+            b = int(st.body_id[limb])
+            rot = data.xmat[b].reshape(3, 3)
+            for k in np.flatnonzero(st.contact_mask[limb]):
+                p_w = data.xpos[b] + rot @ st.point_local_m[limb, k]
+                err = np.linalg.norm(p_w - st.point_world_m[limb, k])
+                assert err <= ctx.settings.contact_tol_m + 1e-9, (limb, k, err)
+            for a in np.flatnonzero(st.axis_mask[limb]):
+                c = np.dot(rot @ st.axis_local[limb, a], st.axis_world[limb, a])
+                assert np.arccos(np.clip(c, -1, 1)) <= ctx.settings.contact_tol_rad + 1e-9
+        intended = np.asarray(intended_pairs(ctx, st))
+        env = ctx.env_pairs
+        for j in np.flatnonzero(~intended):
+            d = mujoco.mj_geomDistance(
+                model, data, int(env.geom1[j]), int(env.geom2[j]), 0.01, fromto
+            )
+            assert d > 0.0, (
+                model.geom(int(env.geom1[j])).name,
+                model.geom(int(env.geom2[j])).name,
+                d,
+            )
+    for g1, g2 in zip(ctx.self_pairs.geom1, ctx.self_pairs.geom2, strict=True):
+        d = mujoco.mj_geomDistance(model, data, int(g1), int(g2), 0.01, fromto)
+        assert d > 0.0, (model.geom(int(g1)).name, model.geom(int(g2)).name, d)
+
+
+def test_place_lfoot_destination_balances_in_highs(setup, found) -> None:
+    """The equilibrium + torque + grip LP at each of the three stances, solved by HiGHS: the
+    same positive margin the check's own solver found (``t* > 0``: strictly balanced)."""
+    p, q, stances, _, _ = found
+    ctx = setup.engine.ctx
+    m = mjx.put_model(p.model)
+
+    @jax.jit
+    def problem_at(q, st):
+        kin = kinematics(m, q)
+        contact = check_contacts(kin, st, ctx.settings.contact_tol_m, ctx.settings.contact_tol_rad)
+        return stance_equilibrium(ctx, m, kin, st, contact.point_world_m)
+
+    for st in stances:
+        lp = problem_at(jnp.asarray(q), st)
+        lp = type(lp)(*(np.asarray(f) for f in lp))
+        assert highs_margin(lp) > 0.0
+
+
+def test_blocking_constraint_is_the_type_that_rejected_most(setup) -> None:
+    """Collisions spread over many pairs must not lose to a rarer single failure: 3 samples
+    failing 'contact' and 4 failing env collisions with 4 different pairs give env_collision,
+    with its most frequent pair (a tie: the first seen) as detail."""
+    p = setup.problems[0]
+    ctx = setup.engine.ctx
+    reasons = [Reason.CONTACT] * 3 + [Reason.ENV_COLLISION] * 4 + [Reason.OK]
+    worst = [-1, -1, -1, 0, 1, 2, 1, -1]
+    k = len(reasons)
+    resp = Response(
+        q=np.zeros((k, p.model.nq)),
+        feasible=np.array([r == Reason.OK for r in reasons]),
+        reason=np.array(reasons),
+        worst=np.array(worst),
+        margin=np.zeros(k),
+        forces_n=np.zeros((k, 16, 3)),
+        torques_nm=np.zeros((k, 27)),
+        evaluated=np.ones(k, dtype=bool),
+        failed_stance=np.array([-1 if r == Reason.OK else 0 for r in reasons]),
+    )
+    f = _failure(ctx, p.model, "destination", resp)
+    assert f.reasons == Counter({"env_collision": 4, "contact": 3})
+    pair = ctx.env_pairs
+    g1, g2 = int(pair.geom1[1]), int(pair.geom2[1])
+    assert f.blocking == f"env_collision: {p.model.geom(g1).name} / {p.model.geom(g2).name}"
+
+
+def _busy(seconds: float) -> None:
+    import time
+
+    t_end = time.perf_counter() + seconds
+    x = 0
+    while time.perf_counter() < t_end:
+        x += 1
+
+
+def test_same_plan_idle_and_loaded_and_alone_or_in_a_chunk(setup) -> None:
+    """The work budget alone bounds the planner (no wall-clock cutoff): placeHands and
+    placeLFoot of this ladder (1 attempt, 8 samples) in sequential mode give the same plan with
+    the CPU idle and with two busy processes beside it; in batched mode the same plan planned
+    alone and in a chunk with another problem (another seed: its requests share the calls)."""
+    settings = replace(SETTINGS, n_samples=8, max_attempts=1, rungs=0)
+    p = setup.problems[0]
+    p = replace(p, steps=p.steps[:2], holds=p.holds[:2], seeds=p.seeds[:2])
+    ctx = setup.engine.ctx
+    eng = setup.engine
+
+    def sequential():
+        (plan,) = run_sequential(eng, [plan_problem(p, ctx, settings, "sequential")])
+        return plan
+
+    idle = sequential()
+    ctx_mp = multiprocessing.get_context("spawn")
+    load = [ctx_mp.Process(target=_busy, args=(600.0,)) for _ in range(2)]
+    for proc in load:
+        proc.start()
+    try:
+        loaded = sequential()
+    finally:
+        for proc in load:
+            proc.terminate()
+    assert idle.n_planned >= 1, idle.summary()
+    assert [s.state for s in idle.primitives] == [s.state for s in loaded.primitives]
+    np.testing.assert_array_equal(idle.qpos, loaded.qpos)
+    (alone,) = run_batched(eng, [plan_problem(p, ctx, settings, "batched")])
+    other = replace(settings, seed=1)
+    together = run_batched(
+        eng, [plan_problem(p, ctx, other, "batched"), plan_problem(p, ctx, settings, "batched")]
+    )[1]
+    assert alone.n_planned >= 1, alone.summary()
+    assert [s.state for s in alone.primitives] == [s.state for s in together.primitives]
+    np.testing.assert_array_equal(alone.qpos, together.qpos)
