@@ -5,7 +5,7 @@ PYTHON ?= python3
 VENV ?= .venv
 BIN := $(VENV)/bin
 
-.PHONY: run test lint export clean
+.PHONY: run test test-seeds lint export clean
 
 # The default sweep (see README.md, "Sweeps"); --resume continues an interrupted one.
 run: $(VENV)/.installed-run
@@ -14,6 +14,12 @@ run: $(VENV)/.installed-run
 
 test: $(VENV)/.installed-test
 	$(BIN)/pytest -q
+
+# Regenerate the seed sets the suite reads from tests/data/seeds (after an edit of the seed code;
+# tests/conftest.py): the suite runs once writing the entries it uses there.
+test-seeds: $(VENV)/.installed-test
+	rm -rf tests/data/seeds
+	LADDERJAX_TEST_SEEDS=update $(BIN)/pytest -q
 
 lint: $(VENV)/.installed-test
 	$(BIN)/ruff check .

@@ -9,20 +9,15 @@ consecutive configurations). Both execution modes (batched, sequential) are chec
 -> same plan is tested in tests/test_planner.py).
 
 On 71 deg / 0.22 m the stock robot, with a fixed seed, mounts the ladder (the first 3
-primitives) in both modes. The planner of session 8 went on through the climbing cycle and one
-more rung (11 primitives) at this budget; session 9's planner (clearance in the destination IK,
-two seeds per step, arm continuity, hold freedom, weight shifts) does not reach that at 16
-samples x 4 attempts: a regression on this ladder, noted in the issue, while it gained the
-destinations the old one missed elsewhere (benchmarks/RESULTS.md, "Destinations"). Every
-configuration it plans is re-checked below. The sequential plan (the paper's
-one-sample-at-a-time mode, much slower on a CPU) is the mount of the same ladder. No
-wall-clock cutoff binds: both are deterministic; a platform whose floating point sends the
-descent elsewhere gets a few restarts.
+primitives) in both modes, and every configuration of both plans is re-checked below. (The
+planner of session 8 went on through the climbing cycle and one more rung at 16 samples x 4
+attempts; today's does not on this ladder, a regression noted in issue 17, while it gained the
+destinations the old one missed elsewhere: benchmarks/RESULTS.md, "Destinations".) The
+sequential plan is the paper's one-problem-at-a-time mode. Both plans come from one setup (one
+seed set, one compiled engine); no wall-clock cutoff binds: both are deterministic.
 """
 
 from __future__ import annotations
-
-from dataclasses import replace
 
 import jax.numpy as jnp
 import mujoco
@@ -41,34 +36,26 @@ from ladderjax.robot.names import BODY_JOINTS
 from ladderjax.variants.hardware import HardwareVariant
 
 LADDER = LadderSpec(incline_deg=71.0, rung_spacing_m=0.22)
-SETTINGS = PlannerSettings(n_samples=16, time_limit_s=1e4, rungs=2, seed=0, max_attempts=4)
-MOUNT = replace(SETTINGS, rungs=0)
-# The paper's 7, then the climbing cycle (the last 4) once more.
-CLIMB = [*PRIMITIVE_NAMES, *PRIMITIVE_NAMES[3:]]
+# The mount only (rungs=0): placeHands, placeLFoot, placeRFoot.
+SETTINGS = PlannerSettings(n_samples=16, time_limit_s=None, rungs=0, seed=0, max_attempts=4)
+MOUNT = list(PRIMITIVE_NAMES[:3])
 
 
 @pytest.fixture(scope="module")
 def planned():
     setup = build_setup([LADDER], [HardwareVariant()], SETTINGS, batch=16)
     (batched,) = plan_all(setup, SETTINGS, "batched")
-    mount = build_setup([LADDER], [HardwareVariant()], MOUNT, batch=16)
-    # The same scene and batch: the climb's engine (its programs compiled and traced above)
-    # evaluates the mount's requests too, instead of a second engine tracing them again.
-    mount = replace(mount, engine=setup.engine)
-    (sequential,) = plan_all(mount, MOUNT, "sequential")
+    (sequential,) = plan_all(setup, SETTINGS, "sequential")
     return setup.problems[0].model, {"batched": batched, "sequential": sequential}
 
 
 def test_stock_robot_mounts(planned) -> None:
-    """The mount (placeHands, placeLFoot, placeRFoot) planned in sequence, in batched mode."""
+    """The mount (placeHands, placeLFoot, placeRFoot) planned in sequence, in both modes."""
     _, plans = planned
-    plan = plans["batched"]
-    assert [p.name for p in plan.primitives] == CLIMB
-    assert [p.state for p in plan.primitives[:3]] == ["planned"] * 3, plan.summary()
-    assert plan.n_planned >= 3
-    # The sequential mode mounts the same ladder.
-    mount = plans["sequential"]
-    assert [p.state for p in mount.primitives] == ["planned"] * 3, mount.summary()
+    for plan in plans.values():
+        assert [p.name for p in plan.primitives] == MOUNT
+        assert [p.state for p in plan.primitives] == ["planned"] * 3, plan.summary()
+        assert plan.mounted and plan.n_planned == 3
 
 
 def _stance(plan: Plan, i: int) -> Stance:

@@ -4,13 +4,10 @@ What is tested here: the JAX IK meets a four-limb ladder stance from the expert 
 (oracle: the contact check) within the variant's joint limits; its contact Jacobians equal
 finite differences; the polish iterations restore the contacts under an unreachable soft goal;
 the engine requires feasibility at every ``also`` stance; the start pose's hands are clear of
-the ladder; the planner on a ladder the stock robot cannot mount within the cutoff ends with an
-honest partial count and the constraint that blocked it, within the cutoff, and the same seed
-gives the same outcome; plans round-trip through .npz + .json.
-
-Not yet shown (issue 4 stays open): full plans of all 7 primitives; the stock robot plans
-placeHands and at best placeLFoot (see the issue note). Output plans are re-checked in
-tests/test_plan_checks.py.
+the ladder; the planner on a ladder the stock robot cannot mount ends, within its work budget,
+with an honest partial count and the constraint that blocked it, and the same seed gives the
+same outcome; the wall-clock cutoff (an option) stops a primitive mid-way; plans round-trip
+through .npz + .json. Output plans are re-checked in tests/test_plan_checks.py.
 """
 
 from __future__ import annotations
@@ -34,7 +31,7 @@ from ladderjax.planner.engine import empty_response
 from ladderjax.planner.holdspec import free_stance
 from ladderjax.planner.ik import IKWeights, _stance_residual, integrate, make_ik_context, solve_ik
 from ladderjax.planner.plan import load_plan, save_plan
-from ladderjax.planner.run import build_setup, plan_all, warm_up
+from ladderjax.planner.run import build_setup, plan_all
 from ladderjax.scene import scene_spec
 from ladderjax.variants.hardware import HardwareVariant
 
@@ -112,30 +109,27 @@ def unmountable():
     """Rung spacing far beyond the robot's reach: a 0.5 m spacing at 90 deg puts the mounting
     rung ~1 m up and rung 0 at 0.5 m, higher than a foot can step."""
     ladder = LadderSpec(incline_deg=90.0, rung_spacing_m=0.5, n_rungs=6)
-    settings = PlannerSettings(n_samples=8, time_limit_s=20.0, rungs=1, seed=3, max_attempts=2)
+    # A work budget (1 attempt of 8 samples), no wall-clock cutoff: the outcome does not depend
+    # on the machine's load (the cutoff itself is tested below with a scripted engine).
+    settings = PlannerSettings(n_samples=8, time_limit_s=None, rungs=1, seed=3, max_attempts=1)
     setup = build_setup([ladder], [HardwareVariant()], settings, batch=16)
     return setup, settings
 
 
 def test_unmountable_ladder_ends_with_an_honest_partial_count(unmountable, tmp_path) -> None:
     setup, settings = unmountable
-    warm_up(setup, settings)  # compile first: the cutoff bounds planning, not compilation
-    t0 = time.perf_counter()
     (plan,) = plan_all(setup, settings)
-    wall = time.perf_counter() - t0
     assert plan.n_planned < 3 and not plan.mounted
     fail = plan.first_failure()
-    assert fail is not None and fail.blocking and fail.stage
-    assert sum(fail.reasons.values()) > 0 or fail.stage == "cutoff"
-    # The cutoff holds (one evaluation may run past it on a loaded machine).
-    assert wall < settings.time_limit_s + 120.0
-    assert plan.attempts >= 1
+    assert fail is not None and fail.blocking and fail.stage != "cutoff"
+    assert sum(fail.reasons.values()) > 0
+    # The whole work budget was spent, no more.
+    assert 1 <= plan.attempts <= settings.max_attempts
     # Same seed, same outcome.
     (again,) = plan_all(setup, settings)
     assert again.n_planned == plan.n_planned
-    assert again.first_failure() == fail or fail.stage == "cutoff"
-    if fail.stage != "cutoff":
-        np.testing.assert_array_equal(again.qpos, plan.qpos)
+    assert again.first_failure() == fail
+    np.testing.assert_array_equal(again.qpos, plan.qpos)
     # Round trip through .npz + .json.
     save_plan(plan, tmp_path / "plan")
     back = load_plan(tmp_path / "plan.json")
