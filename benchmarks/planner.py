@@ -25,8 +25,8 @@ jax.config.update("jax_enable_x64", True)
 
 from ladderjax.config.grid import load_grid  # noqa: E402
 from ladderjax.config.hardware import load_hardware  # noqa: E402
-from ladderjax.planner.descent import PlannerSettings  # noqa: E402
 from ladderjax.planner.run import build_setup, plan_all, warm_up  # noqa: E402
+from ladderjax.planner.settings import PlannerSettings  # noqa: E402
 
 
 def stratified(ladders: list, n: int) -> list:

@@ -16,9 +16,10 @@ import numpy as np
 jax.config.update("jax_enable_x64", True)
 
 from ladderjax.ladder.spec import LadderSpec  # noqa: E402
-from ladderjax.planner.descent import PlannerSettings, _perturb, problem_rng, request  # noqa: E402
+from ladderjax.planner.descent import _perturb, problem_rng, request  # noqa: E402
 from ladderjax.planner.holdspec import free_stance, stance_of, to_hold, touching  # noqa: E402
 from ladderjax.planner.run import build_setup  # noqa: E402
+from ladderjax.planner.settings import PlannerSettings  # noqa: E402
 from ladderjax.variants.hardware import HardwareVariant  # noqa: E402
 
 

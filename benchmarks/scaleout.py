@@ -91,8 +91,8 @@ def _planning(args: argparse.Namespace, devices, counts) -> list[tuple]:
     import numpy as np
 
     from ladderjax.ladder.spec import LadderSpec
-    from ladderjax.planner.descent import PlannerSettings
     from ladderjax.planner.run import build_setup, plan_all, warm_up
+    from ladderjax.planner.settings import PlannerSettings
     from ladderjax.variants.hardware import HardwareVariant
 
     settings = PlannerSettings(n_samples=args.samples, rungs=0, max_attempts=1, time_limit_s=1e4)

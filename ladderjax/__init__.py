@@ -43,12 +43,12 @@ from .ladder.mesh import ladder_mesh as ladder_mesh
 from .ladder.spec import LadderSpec as LadderSpec
 from .ladder.spec import RungSection as RungSection
 from .ladder.spec import StringerSection as StringerSection
-from .planner.descent import PlannerSettings as PlannerSettings
 from .planner.plan import Plan as Plan
 from .planner.plan import load_plan as load_plan
 from .planner.plan import save_plan as save_plan
 from .planner.run import build_setup as build_setup
 from .planner.run import plan_all as plan_all
+from .planner.settings import PlannerSettings as PlannerSettings
 from .robot.hubo import RobotBuild as RobotBuild
 from .robot.hubo import build_hubo_spec as build_hubo_spec
 from .scene import robot_spec as robot_spec

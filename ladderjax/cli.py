@@ -17,16 +17,18 @@ Every command checks its flags and files first: a bad one is one line naming it 
 from __future__ import annotations
 
 import argparse
-import math
 import os
 import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
-from typing import NoReturn
+from typing import TYPE_CHECKING, Any, NoReturn
 
 from ladderjax.errors import ConfigError, LadderjaxError, SpecError, field_error
 from ladderjax.planner.budget import DEFAULT_ATTEMPTS
+
+if TYPE_CHECKING:
+    from ladderjax.planner.settings import PlannerSettings
 
 DEFAULT_VARIANTS = Path("configs/hardware.yaml")
 DEFAULT_LADDERS = Path("sweeps/default.yaml")
@@ -95,48 +97,43 @@ def _check_at_least(flags: Sequence[tuple[str, int | None, int]]) -> None:
             raise field_error(ConfigError, flag, value, f"an integer >= {lo}")
 
 
-def _check_time_limit(value: float | None) -> None:
-    """``--time-limit``: absent (no cutoff) or a finite number of seconds > 0. NaN would never
-    stop (``elapsed > nan`` is False), and inf means no cutoff, which is the flag left out."""
-    if value is not None and not (math.isfinite(value) and value > 0):
-        raise field_error(
-            ConfigError, "--time-limit", value, "a finite number of seconds > 0 (or no flag)"
-        )
+# The planner settings the commands take as flags (ladderjax.planner.settings validates them).
+PLANNER_FLAGS = {
+    "n_samples": "--samples",
+    "time_limit_s": "--time-limit",
+    "rungs": "--rungs",
+    "seed": "--seed",
+    "max_attempts": "--max-attempts",
+}
 
 
-def _check_planner_flags(args: argparse.Namespace) -> None:
-    """The planner flags ``plan`` and ``sweep`` share, checked before any setup work."""
-    _check_at_least(
-        (
-            ("--samples", args.samples, 1),
-            ("--rungs", args.rungs, 0),
-            ("--max-attempts", args.max_attempts, 1),
-            ("--batch", args.batch, 1),
-        )
-    )
-    _check_time_limit(args.time_limit)
+def _planner_settings(args: argparse.Namespace) -> PlannerSettings:
+    """The planner settings of the flags (before any setup work); a bad one is a one-line
+    error naming its flag."""
+    from ladderjax.planner.settings import PlannerSettings, SettingError
+
+    given: dict[str, Any] = {
+        name: getattr(args, flag[2:].replace("-", "_"))
+        for name, flag in PLANNER_FLAGS.items()
+        if hasattr(args, flag[2:].replace("-", "_"))
+    }
+    try:
+        return PlannerSettings(**given)
+    except SettingError as e:
+        flag = PLANNER_FLAGS.get(e.field, e.field)
+        raise field_error(ConfigError, flag, e.value, e.allowed) from None
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
-    _check_planner_flags(args)
-    _check_at_least((("--seed", args.seed, 0), ("--rrd-stride", args.rrd_stride, 1)))
+    settings = _planner_settings(args)
+    _check_at_least((("--batch", args.batch, 1), ("--rrd-stride", args.rrd_stride, 1)))
     from ladderjax.config import load_hardware
     from ladderjax.ladder.spec import LadderSpec
-    from ladderjax.planner.descent import PlannerSettings
-    from ladderjax.sweep.grid import check_settings
 
     try:
         ladder = LadderSpec(incline_deg=args.incline, rung_spacing_m=args.spacing)
     except LadderjaxError as e:
         raise ConfigError(f"--incline/--spacing: {e}") from None
-    settings = PlannerSettings(
-        n_samples=args.samples,
-        time_limit_s=args.time_limit,
-        rungs=args.rungs,
-        seed=args.seed,
-        max_attempts=args.max_attempts,
-    )
-    check_settings(settings)
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise field_error(ConfigError, "--out", str(out), "a folder (this is a file)")
@@ -285,8 +282,9 @@ def _batch(args: argparse.Namespace, batched_default: int) -> int:
 
 
 def _check_flags(args: argparse.Namespace) -> None:
-    _check_at_least((("--seeds", args.seeds, 1), ("--chunk", args.chunk, 1)))
-    _check_planner_flags(args)
+    _check_at_least(
+        (("--seeds", args.seeds, 1), ("--chunk", args.chunk, 1), ("--batch", args.batch, 1))
+    )
     for flag, value in (
         ("--physics-backend", args.physics_backend),
         ("--physics-threads", args.physics_threads),
@@ -313,10 +311,10 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
     args.batch = _batch(args, SWEEP_BATCH)
     _check_flags(args)
+    settings = _planner_settings(args)
     devices_choice = parse_devices(args.devices)
     _configure_jax(args.device)
     from ladderjax.physics import PhysicsSettings
-    from ladderjax.planner.descent import PlannerSettings
     from ladderjax.report.table import column, has_physics, read_results
     from ladderjax.sweep import PAPER_VARIANTS, ProgressBar, SweepPhysics, load_sweep, run_sweep
 
@@ -324,12 +322,6 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     names = args.variant
     if names is None and args.variants is None:
         names = list(PAPER_VARIANTS)
-    settings = PlannerSettings(
-        n_samples=args.samples,
-        time_limit_s=args.time_limit,
-        rungs=args.rungs,
-        max_attempts=args.max_attempts,
-    )
     physics = None
     threads = 1
     execution = {

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ladderjax.planner.descent import PlannerSettings
+from ladderjax.planner.settings import PlannerSettings
 
 GRID_YAML = "base: {n_rungs: 6}\nincline_deg: [90]\nrung_spacing_m: [0.30, 0.35]\n"
 HARDWARE_YAML = "variants:\n  - name: stock\n  - name: legpitch+10\n    leg_pitch_extra_deg: 10.0\n"

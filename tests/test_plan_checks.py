@@ -28,9 +28,9 @@ from mujoco import mjx
 from ladderjax.feasibility.check import batched_check, intended_pairs, make_context
 from ladderjax.feasibility.holds import Stance
 from ladderjax.ladder.spec import LadderSpec
-from ladderjax.planner.descent import PlannerSettings
 from ladderjax.planner.plan import Plan
 from ladderjax.planner.run import build_setup, plan_all
+from ladderjax.planner.settings import PlannerSettings
 from ladderjax.report.table import PRIMITIVE_NAMES
 from ladderjax.robot.names import BODY_JOINTS
 from ladderjax.variants.hardware import HardwareVariant

@@ -36,7 +36,6 @@ from ladderjax.feasibility.kinematics import kinematics
 from ladderjax.ladder.spec import LadderSpec
 from ladderjax.planner.budget import DEFAULT_ATTEMPTS
 from ladderjax.planner.descent import (
-    PlannerSettings,
     _failure,
     destination_samples,
     plan_problem,
@@ -46,6 +45,7 @@ from ladderjax.planner.descent import (
 from ladderjax.planner.engine import Response, run_batched, run_sequential
 from ladderjax.planner.holdspec import free_stance
 from ladderjax.planner.run import build_setup, warm_up
+from ladderjax.planner.settings import PlannerSettings
 from ladderjax.variants.hardware import HardwareVariant
 
 LADDER = LadderSpec(incline_deg=80.0, rung_spacing_m=0.25)

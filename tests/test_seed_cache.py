@@ -9,9 +9,9 @@ import pytest
 
 from ladderjax.ladder.spec import LadderSpec
 from ladderjax.planner import run, seed_cache
-from ladderjax.planner.descent import PlannerSettings
 from ladderjax.planner.run import build_setup
 from ladderjax.planner.seed_setup import leg_geometry
+from ladderjax.planner.settings import PlannerSettings
 from ladderjax.variants.hardware import HardwareVariant
 
 LADDERS = (LadderSpec(incline_deg=75.0), LadderSpec(incline_deg=80.0, rung_spacing_m=0.3))

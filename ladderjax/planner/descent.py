@@ -35,7 +35,6 @@ import zlib
 from collections import Counter
 from collections.abc import Generator, Mapping, Sequence
 from dataclasses import asdict, dataclass
-from functools import cached_property
 from typing import TypeVar
 
 import mujoco
@@ -43,8 +42,6 @@ import numpy as np
 
 from ladderjax.feasibility.check import CheckContext, Reason
 from ladderjax.feasibility.holds import Hold, Limb, Stance, limb_side, stack_stances
-from ladderjax.ladder.spec import LadderSpec
-from ladderjax.planner.budget import DEFAULT_ATTEMPTS
 from ladderjax.planner.engine import (
     N_CONTACT_SLOTS,
     NOT_EVALUATED,
@@ -55,123 +52,11 @@ from ladderjax.planner.engine import (
 from ladderjax.planner.holdspec import HoldSpec, free_stance, offset, stance_of, to_hold, touching
 from ladderjax.planner.interp import Guide, interpolate
 from ladderjax.planner.plan import Plan, PrimitiveStatus, stance_refs_of
-from ladderjax.planner.primitives import Step
-from ladderjax.robot.names import ARM_JOINTS, BODY_JOINTS
-from ladderjax.variants.hardware import HardwareVariant
-
-
-@dataclass(frozen=True)
-class PlannerSettings:
-    """Planner parameters (defaults: the paper's where it gives them, else ours).
-
-    Attributes:
-        n_samples: Samples per inner sampling step (the paper: 50).
-        time_limit_s: Optional wall-clock cutoff per problem (the paper: 60 s); ``None``: none,
-            the work budget ``max_attempts`` alone bounds the problem, so the same seed gives
-            the same plan on any machine, under any load and for any batch or chunk size.
-        rungs: Climbing cycles after mounting (1: all 7 primitives; 2: one more rung).
-        seed: Seed of the random draws.
-        joint_radius_rad: Perturbation radius of body joints at the last sample.
-        root_radius_m: Perturbation radius of the root position at the last sample.
-        hold_radius_m: Radius of the hold's shift along its rung at the last sample.
-        foot_hold_range: Hold freedom along the foot: a moving foot's rung hold is sampled
-            from the ball of the foot up to this fraction of the way to the mid-foot (at the
-            last sample; sample 0 keeps the ball), as the method's holds allow.
-        dest_iters: IK iterations of destinations and waypoints.
-        project_iters: IK iterations of a path midpoint's projection.
-        eps_rad: Path resolution: largest joint change between neighbouring configurations.
-        max_depth: Largest bisection depth of a path segment.
-        speed_rad_s: Joint speed limit used to time the plan.
-        max_attempts: The work budget: attempts (restarts from the top) before giving up.
-        repair_samples: Perturbations tried around an infeasible path midpoint.
-        repair_radius_rad: Their radius (body joints) at the last sample.
-        com_shift_frac: Largest fraction of the way from the seed's CoM toward the feet that
-            carry the robot next that the destination samples' CoM targets move (growing
-            with the sample; see ``_com_shifts``).
-        com_shift_weight: Factor on the IK's CoM weight for those samples (at 1 the CoM of a
-            stance with three or four holds barely moves).
-        guide_paths: Draw the moving limbs' end points along straight world-space lines
-            between the knots (``interp.Guide``).
-        waypoint_posture: Factor on the IK's posture weight at waypoints, whose soft goals lie
-            up to ~10 cm from the prior's limb (at 1 a hand stopped 9 cm short of its
-            approach point above the hold).
-        waypoint_clearance: The waypoints' IK keeps the pairs clear inside its least squares
-            (as the destinations' does). Off by default: waypoints pushed off their pose make
-            the swing chord long and its midpoints miss the support contacts (71 deg / 0.22 m:
-            placeLFoot's swing path failed in every attempt with it on); colliding waypoints
-            are retracted.
-        weight_shift: A destination that balances at its new and landing stances but not yet
-            at the next primitive's lift stance is accepted (when no sample balances at all
-            three), and the next primitive starts with a weight shift: a path at the full
-            stance to a configuration that balances at the lift stance too.
-    """
-
-    n_samples: int = 50
-    time_limit_s: float | None = None
-    rungs: int = 1
-    seed: int = 0
-    joint_radius_rad: float = 0.3
-    root_radius_m: float = 0.03
-    hold_radius_m: float = 0.03
-    foot_hold_range: float = 1.0
-    dest_iters: int = 40
-    project_iters: int = 10
-    eps_rad: float = 0.05
-    max_depth: int = 7
-    speed_rad_s: float = 0.5
-    max_attempts: int = DEFAULT_ATTEMPTS
-    repair_samples: int = 8
-    repair_radius_rad: float = 0.1
-    com_shift_frac: float = 0.8
-    com_shift_weight: float = 10.0
-    guide_paths: bool = True
-    waypoint_posture: float = 0.1
-    weight_shift: bool = True
-    waypoint_clearance: bool = False
-
+from ladderjax.planner.settings import PlannerSettings, Problem
+from ladderjax.robot.names import BODY_JOINTS
 
 # Index of the next primitive's lift stance among a destination's stances (new, landing, lift).
 NEXT_LIFT = 2
-
-
-@dataclass(frozen=True, eq=False)
-class Problem:
-    """One (ladder, variant) planning problem.
-
-    Attributes:
-        ladder: The ladder; ``variant`` the hardware variant.
-        lane: Its lane in the engine's stacked model.
-        model: Its compiled scene (host; for hold construction and names).
-        steps: The primitive instances to plan.
-        holds: For each step, every limb's seed hold at its destination stance.
-        start_holds: The holds of the start (feet on the ground).
-        seeds: (n_steps, n_alternatives, nq) mink seeds of the destinations (see
-            :func:`ladderjax.planner.seeds.primitive_seeds`).
-        q_start: (nq,) standing configuration.
-    """
-
-    ladder: LadderSpec
-    variant: HardwareVariant
-    lane: int
-    model: mujoco.MjModel
-    steps: tuple[Step, ...]
-    holds: tuple[Mapping[Limb, HoldSpec], ...]
-    start_holds: Mapping[Limb, HoldSpec]
-    seeds: np.ndarray
-    q_start: np.ndarray
-
-    @cached_property
-    def body_qpos_adr(self) -> np.ndarray:
-        """(27,) qpos addresses of the body joints (perturbed, compared, timed)."""
-        return np.array([self.model.joint(j).qposadr[0] for j in BODY_JOINTS])
-
-    @cached_property
-    def arm_qpos_adr(self) -> dict[str, np.ndarray]:
-        """qpos addresses of each side's arm joints (``"L"``, ``"R"``)."""
-        return {
-            side: np.array([self.model.joint(j).qposadr[0] for j in ARM_JOINTS[side]])
-            for side in ("L", "R")
-        }
 
 
 def problem_rng(problem: Problem, seed: int) -> np.random.Generator:

@@ -38,7 +38,7 @@ from ladderjax.planner.holdspec import free_stance, stance_of
 from ladderjax.robot.names import BODY_JOINTS
 
 if TYPE_CHECKING:
-    from ladderjax.planner.descent import PlannerSettings
+    from ladderjax.planner.settings import PlannerSettings
 
 ROOT_QUAT = slice(3, 7)
 

@@ -20,8 +20,6 @@ from ladderjax.feasibility.check import CheckSettings, make_context
 from ladderjax.ladder.spec import LadderSpec
 from ladderjax.planner import seed_cache
 from ladderjax.planner.descent import (
-    PlannerSettings,
-    Problem,
     plan_problem,
     request,
     start_stance,
@@ -35,6 +33,7 @@ from ladderjax.planner.seed_setup import (
     leg_geometry,
     seed_job,
 )
+from ladderjax.planner.settings import PlannerSettings, Problem
 from ladderjax.variants.hardware import HardwareVariant
 
 log = logging.getLogger(__name__)

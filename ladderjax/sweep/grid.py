@@ -21,9 +21,9 @@ from typing import Any, NamedTuple
 from ladderjax.config import load_grid, load_hardware, variants_by_name
 from ladderjax.errors import ConfigError, field_error
 from ladderjax.ladder.spec import LadderSpec
-from ladderjax.planner.descent import PlannerSettings
 from ladderjax.planner.primitives import sequence
 from ladderjax.planner.run import Mode, check_reachable
+from ladderjax.planner.settings import PlannerSettings
 from ladderjax.sweep.physics import SweepPhysics, physics_inputs
 from ladderjax.variants.hardware import HardwareVariant
 
@@ -45,18 +45,6 @@ def _bad(field: str, value: object, allowed: str) -> ConfigError:
 def _check_int(field: str, value: object, lo: int) -> None:
     if isinstance(value, bool) or not isinstance(value, int) or value < lo:
         raise _bad(field, value, f"an integer >= {lo}")
-
-
-def check_settings(settings: PlannerSettings) -> None:
-    """Raise :class:`ConfigError` naming the first planner setting a sweep cannot run with."""
-    _check_int("n_samples", settings.n_samples, 1)
-    _check_int("rungs", settings.rungs, 0)
-    _check_int("max_attempts", settings.max_attempts, 1)
-    limit = settings.time_limit_s
-    if limit is None:
-        return
-    if isinstance(limit, bool) or not isinstance(limit, (int, float)) or not limit > 0:
-        raise _bad("time_limit_s", limit, "a number > 0 (or none: the work budget alone)")
 
 
 @dataclass(frozen=True)
@@ -94,7 +82,9 @@ class SweepSpec:
             raise _bad("seeds", list(self.seeds), "a non-empty list of distinct seeds")
         for seed in self.seeds:
             _check_int("seeds", seed, 0)
-        check_settings(self.settings)
+        if not isinstance(self.settings, PlannerSettings):
+            # PlannerSettings validates its own fields (ladderjax.planner.settings).
+            raise _bad("settings", type(self.settings).__name__, "PlannerSettings")
         if self.mode not in ("batched", "sequential"):
             raise _bad("mode", self.mode, "'batched' or 'sequential'")
         if self.physics is not None and not isinstance(self.physics, SweepPhysics):
