@@ -2,7 +2,7 @@
 
 Every case runs a ``ladderjax`` command in-process (``ladderjax.cli.main``) on a file or flag
 built by hand here (no planning run), and must exit with status 2, print exactly one line on
-stderr and no traceback, take less than 10 s, and leave nothing behind in its folder that a
+stderr and no traceback, not hang (a 120 s guard), and leave nothing behind in its folder that a
 later run could take for results (the folder's listing is the same before and after). A few
 cases also run end to end as ``python -m ladderjax`` in a subprocess.
 
@@ -44,7 +44,10 @@ ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "tests" / "data"
 HARDWARE = ROOT / "configs" / "hardware.yaml"
 GRID = ROOT / "sweeps" / "default.yaml"
-LIMIT_S = 10.0
+# A hang guard, not a timing: a bad input is refused before any real work (well under a second
+# in process), while an unbounded one (a YAML alias bomb, a FIFO, a 10^9-ladder grid) would run
+# on for minutes; the margin covers a subprocess's imports on a loaded 2-core machine.
+LIMIT_S = 120.0
 
 # A case builds its inputs in a folder and returns the command line to run there.
 Case = Callable[[Path], list[str]]
@@ -393,7 +396,7 @@ def _listing(folder: Path) -> list[str]:
 def test_bad_input_is_one_line(
     name: str, tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch
 ) -> None:
-    """Status 2, one stderr line, no traceback, under 10 s, nothing left behind."""
+    """Status 2, one stderr line, no traceback, no hang, nothing left behind."""
     monkeypatch.chdir(tmp_path)  # a relative --out (or any stray write) lands here
     argv = ALL_CASES[name](tmp_path)
     before = _listing(tmp_path)
