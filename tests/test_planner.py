@@ -27,10 +27,10 @@ from ladderjax.feasibility.holds import Limb, foot_on_rung, hand_on_rung, make_s
 from ladderjax.feasibility.kinematics import kinematics
 from ladderjax.ladder.spec import LadderSpec
 from ladderjax.planner.descent import plan_problem
-from ladderjax.planner.engine import empty_response
 from ladderjax.planner.holdspec import free_stance
 from ladderjax.planner.ik import IKWeights, _stance_residual, integrate, make_ik_context, solve_ik
 from ladderjax.planner.plan import load_plan, save_plan
+from ladderjax.planner.protocol import empty_response
 from ladderjax.planner.run import build_setup, plan_all
 from ladderjax.planner.settings import PlannerSettings
 from ladderjax.scene import scene_spec

@@ -42,8 +42,9 @@ from ladderjax.planner.descent import (
     problem_rng,
     sample_request,
 )
-from ladderjax.planner.engine import Response, run_batched, run_sequential
+from ladderjax.planner.drivers import run_batched, run_sequential
 from ladderjax.planner.holdspec import free_stance
+from ladderjax.planner.protocol import Response
 from ladderjax.planner.run import build_setup, warm_up
 from ladderjax.planner.settings import PlannerSettings
 from ladderjax.variants.hardware import HardwareVariant

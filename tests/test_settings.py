@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from typing import Any
 
 import pytest
 from sweep_inputs import TINY_SETTINGS
@@ -26,11 +27,12 @@ from ladderjax.variants.hardware import HardwareVariant
 def test_defaults_and_the_suites_settings_are_accepted() -> None:
     default = PlannerSettings()
     assert default.n_samples == 50 and default.time_limit_s is None
-    for fields in (
+    cases: tuple[dict[str, Any], ...] = (
         {"n_samples": 4, "rungs": 0, "max_attempts": 1, "time_limit_s": 900.0},
         {"time_limit_s": 0.15},
         {"repair_samples": 0, "max_depth": 0, "joint_radius_rad": 0.0, "foot_hold_range": 1.0},
-    ):
+    )
+    for fields in cases:
         PlannerSettings(**fields)  # no error
     assert TINY_SETTINGS.n_samples == 4
 
@@ -67,8 +69,9 @@ BAD = [
 
 @pytest.mark.parametrize(("field", "value"), BAD, ids=[f"{f}={v!r}" for f, v in BAD])
 def test_bad_setting_is_one_error_naming_the_field(field: str, value: object) -> None:
+    fields: dict[str, Any] = {field: value}
     with pytest.raises(SettingError) as info:
-        PlannerSettings(**{field: value})
+        PlannerSettings(**fields)
     err = info.value
     assert isinstance(err, ConfigError)
     assert err.field == field and err.value is value
@@ -76,7 +79,7 @@ def test_bad_setting_is_one_error_naming_the_field(field: str, value: object) ->
     assert "\n" not in message and message.startswith(f"{field} = {value!r} is not allowed")
     # A copy with the bad value is validated too.
     with pytest.raises(SettingError):
-        dataclasses.replace(PlannerSettings(), **{field: value})
+        dataclasses.replace(PlannerSettings(), **fields)
 
 
 def test_sweep_spec_takes_planner_settings_only() -> None:

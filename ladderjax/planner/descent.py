@@ -1,6 +1,6 @@
 """Randomized sequential descent over the primitives (method.md, "Planner"), as a coroutine.
 
-:func:`plan_problem` is a generator: it yields :class:`~ladderjax.planner.engine.Request`
+:func:`plan_problem` is a generator: it yields :class:`~ladderjax.planner.protocol.Request`
 batches and receives their responses, so a runner decides how they are evaluated (all samples
 of a step in one call, many problems in lockstep; or one sample at a time). For each primitive
 instance, in order:
@@ -42,16 +42,16 @@ import numpy as np
 
 from ladderjax.feasibility.check import CheckContext, Reason
 from ladderjax.feasibility.holds import Hold, Limb, Stance, limb_side, stack_stances
-from ladderjax.planner.engine import (
+from ladderjax.planner.holdspec import HoldSpec, free_stance, offset, stance_of, to_hold, touching
+from ladderjax.planner.interp import Guide, interpolate
+from ladderjax.planner.plan import Plan, PrimitiveStatus, stance_refs_of
+from ladderjax.planner.protocol import (
     N_CONTACT_SLOTS,
     NOT_EVALUATED,
     Request,
     RequestMode,
     Response,
 )
-from ladderjax.planner.holdspec import HoldSpec, free_stance, offset, stance_of, to_hold, touching
-from ladderjax.planner.interp import Guide, interpolate
-from ladderjax.planner.plan import Plan, PrimitiveStatus, stance_refs_of
 from ladderjax.planner.settings import PlannerSettings, Problem
 from ladderjax.robot.names import BODY_JOINTS
 

@@ -1,13 +1,12 @@
 """The planner's batched evaluator: IK onto a stance, retraction and the feasibility check for
 many samples of many (ladder, variant) problems in one call.
 
-A :class:`Request` is k samples, each naming its problem's lane of a stacked model, the stance
-the IK meets, up to two stances the result must be feasible at (a stance change needs both), a
-soft goal, an initial and a prior configuration. :meth:`Engine.evaluate` runs them through three
-jitted, fixed-batch functions (IK, retraction, check), padding the last chunk, so that the number
-of compiled programs does not depend on the requests. Samples that fail only by collision go
-through the retraction (IK with the penetration residual) and are checked again, as the paper's
-Algorithm 1 does.
+:meth:`Engine.evaluate` takes a :class:`~ladderjax.planner.protocol.Request` (k samples) and
+runs it through three jitted, fixed-batch functions (IK, retraction, check), padding the last
+chunk, so that the number of compiled programs does not depend on the requests. Samples that
+fail only by collision go through the retraction (IK with the penetration residual) and are
+checked again, as the paper's Algorithm 1 does. The drivers that feed it many planners'
+requests live in :mod:`ladderjax.planner.drivers`.
 
 With ``devices`` (several local devices), each compiled call shards its sample axis over a 1-D
 mesh of them (``jax.sharding.NamedSharding``; the stacked model replicated on every device), the
@@ -17,21 +16,15 @@ gave bit-identical responses on one and three devices (``tests/test_scaleout.py`
 device (or ``None``) nothing is sharded.
 On the CPU backend (forced host devices) see :mod:`ladderjax.sweep.devices` for how many devices
 a sharded call may span.
-
-Runners (:func:`run_batched`, :func:`run_sequential`) drive planner coroutines (generators that
-yield requests and receive responses): ``batched`` merges the requests of every live problem into
-one evaluation per round; ``sequential`` evaluates one sample at a time and stops a request early
-as soon as its outcome is decided (the first feasible sample of an ``"any"`` request, the first
-infeasible one of an ``"all"`` request), as the paper's planner ran.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import time
-from collections.abc import Callable, Generator, Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Literal, NamedTuple
+from typing import TYPE_CHECKING
 
 import jax
 import jax.numpy as jnp
@@ -39,98 +32,19 @@ import numpy as np
 from mujoco import mjx
 
 from ladderjax.feasibility.check import CheckContext, Reason, check
-from ladderjax.feasibility.holds import LIMBS, MAX_CONTACTS, Stance
 from ladderjax.planner.ik import IKContext, IKWeights, solve_ik
+from ladderjax.planner.protocol import Request, Response, also_tuple, com_shift, rows, take
 from ladderjax.sharding import axis_mesh, replicated_and_split
 from ladderjax.variants.stack import StackedModel
 
 if TYPE_CHECKING:
     from jaxlib._jax import Device  # jax.Device, as a type
 
-RequestMode = Literal["any", "all"]
-NOT_EVALUATED = -1
 DEFAULT_WEIGHTS = IKWeights(polish_iters=4, clearance=10.0)
 # Retraction: full Gauss-Newton steps on the penetration of environment and self pairs.
 RETRACT_WEIGHTS = IKWeights(collision=1.0, collision_self=True, polish_iters=4)
 # The mesh axis the sample (batch) axis is sharded over.
 BATCH_AXIS = "batch"
-
-
-class Request(NamedTuple):
-    """k samples to evaluate (numpy, leading axis k).
-
-    Attributes:
-        lane: (k,) lane of the stacked model (the problem's ladder and variant).
-        stance: Stance (k, ...) the IK meets; the result must be feasible at it.
-        also: Stance (k, ...), or a tuple of them: further stances the result must be
-            feasible at (None: only ``stance``; checked once, not twice).
-        goal: Stance (k, ...) soft goal of the moving limbs (inactive: none).
-        q_init: (k, nq) IK start.
-        q_prior: (k, nq) posture prior.
-        iters: IK iterations (0: check ``q_init`` as it is).
-        mode: ``"any"``: the caller needs one feasible sample; ``"all"``: every one.
-        retract: Retract samples that fail only by collision.
-        clearance: The IK keeps the checked pairs clear inside its least squares
-            (``IKWeights.clearance``); off for path projections, whose midpoints must stay
-            near the chord between their neighbours (pushed off it, bisection does not
-            converge) and are retracted where they collide.
-        posture_scale: Factor on the IK's posture and root weights (waypoints: below 1).
-        com_shift_m: (k, 2) horizontal shift of the IK's CoM target from the prior's CoM
-            (None: 0).
-        com_scale: Factor on the IK's CoM weight.
-    """
-
-    lane: np.ndarray
-    stance: Stance
-    also: Stance | tuple[Stance, ...] | None
-    goal: Stance
-    q_init: np.ndarray
-    q_prior: np.ndarray
-    iters: int
-    mode: RequestMode
-    retract: bool = True
-    clearance: bool = True
-    posture_scale: float = 1.0
-    com_shift_m: np.ndarray | None = None
-    com_scale: float = 1.0
-
-
-class Response(NamedTuple):
-    """Results of a request (numpy, leading axis k).
-
-    Attributes:
-        q: (k, nq) configurations.
-        feasible: (k,) feasible at both stances.
-        reason: (k,) :class:`Reason` of the first failure (``stance`` first), ``NOT_EVALUATED``
-            for samples a sequential runner skipped.
-        worst: (k,) index of the worst element of the failing constraint (pair or joint).
-        margin: (k,) stability margin at ``stance``.
-        forces_n: (k, 16, 3) contact forces at ``stance``.
-        torques_nm: (k, n_act) joint torques at ``stance``.
-        evaluated: (k,) bool.
-        failed_stance: (k,) the first stance the sample fails at (0: ``stance``, i: the
-            i-th of ``also``), -1 where feasible or not evaluated.
-    """
-
-    q: np.ndarray
-    feasible: np.ndarray
-    reason: np.ndarray
-    worst: np.ndarray
-    margin: np.ndarray
-    forces_n: np.ndarray
-    torques_nm: np.ndarray
-    evaluated: np.ndarray
-    failed_stance: np.ndarray
-
-
-# Request fields with a leading sample axis.
-_SAMPLE_FIELDS = ("lane", "stance", "also", "goal", "q_init", "q_prior", "com_shift_m")
-N_CONTACT_SLOTS = len(LIMBS) * MAX_CONTACTS
-
-
-def _rows(tree, idx):
-    """Rows ``idx`` (indices or a slice) of every array of a pytree (numpy)."""
-    return jax.tree_util.tree_map(lambda a: np.asarray(a)[idx], tree)
 
 
 def _gather(stacked: StackedModel, lane: jax.Array) -> mjx.Model:
@@ -248,7 +162,7 @@ class Engine:
         for s in range(0, k, size):
             idx = np.arange(s, min(s + size, k))
             pad = np.concatenate([idx, np.full(size - idx.size, idx[0])])
-            args = [_rows(a, pad) for a in arrays]
+            args = [rows(a, pad) for a in arrays]
             res = fn(*args, *static)
             res = res if isinstance(res, tuple) else (res,)
             outs.append([np.asarray(r)[: idx.size] for r in res])
@@ -260,7 +174,7 @@ class Engine:
         reason and worst element of the first that fails; margin, forces and torques at
         ``stance``; the index of the first stance that fails (-1: none)."""
         k = lane.shape[0]
-        extra = _also_tuple(also)
+        extra = also_tuple(also)
         n = 1 + len(extra)
         if n == 1:
             feas, reason, worst, margin, forces, torques = self._chunks(
@@ -293,7 +207,7 @@ class Engine:
         returns the seconds spent."""
         t0 = time.perf_counter()
         k = req.lane.shape[0]
-        args = (req.lane, req.stance, req.goal, req.q_init, req.q_prior, _com_shift(req))
+        args = (req.lane, req.stance, req.goal, req.q_init, req.q_prior, com_shift(req))
         scales = (float(req.posture_scale), float(req.com_scale))
         if req.iters > 0:
             self._chunks(self._ik_of(req), k, *args, static=(req.iters, *scales))
@@ -318,7 +232,7 @@ class Engine:
                 req.goal,
                 req.q_init,
                 req.q_prior,
-                _com_shift(req),
+                com_shift(req),
                 static=(req.iters, float(req.posture_scale), float(req.com_scale)),
             )
         else:
@@ -327,7 +241,7 @@ class Engine:
         collided = np.isin(res[1], [Reason.ENV_COLLISION, Reason.SELF_COLLISION])
         if req.retract and req.iters > 0 and collided.any():
             idx = np.flatnonzero(collided)
-            sub = _take(req, idx)
+            sub = take(req, idx)
             (q_r,) = self._chunks(
                 self._retract,
                 idx.size,
@@ -336,7 +250,7 @@ class Engine:
                 sub.goal,
                 q[idx],
                 sub.q_prior,
-                _com_shift(sub),
+                com_shift(sub),
                 static=(float(req.posture_scale), float(req.com_scale)),
             )
             *res_r, failed_r = self._check_both(sub.lane, sub.stance, sub.also, q_r)
@@ -348,129 +262,3 @@ class Engine:
         self.samples += k
         self.seconds += time.perf_counter() - t0
         return Response(q, *res, evaluated=np.ones(k, dtype=bool), failed_stance=failed)
-
-
-Planner = Generator[Request, Response, object]
-
-
-def _com_shift(req: Request) -> np.ndarray:
-    """(k, 2) the request's CoM target shifts (zeros if it has none)."""
-    if req.com_shift_m is None:
-        return np.zeros((req.lane.shape[0], 2))
-    return np.asarray(req.com_shift_m, dtype=float)
-
-
-def _also_tuple(also: Stance | tuple[Stance, ...] | None) -> tuple[Stance, ...]:
-    """``Request.also`` as a tuple of stances."""
-    if also is None:
-        return ()
-    if isinstance(also, Stance):  # a NamedTuple: test it before the tuple of stances
-        return (also,)
-    return tuple(also)
-
-
-def _take(req: Request, idx) -> Request:
-    """The samples ``idx`` (indices or a slice) of a request."""
-    return req._replace(**{f: _rows(getattr(req, f), idx) for f in _SAMPLE_FIELDS})
-
-
-def empty_response(q: np.ndarray, n_act: int) -> Response:
-    """A response of ``len(q)`` samples none of which was evaluated."""
-    k = q.shape[0]
-    return Response(
-        q=np.array(q, dtype=float),
-        feasible=np.zeros(k, dtype=bool),
-        reason=np.full(k, NOT_EVALUATED),
-        worst=np.full(k, -1),
-        margin=np.full(k, -np.inf),
-        forces_n=np.zeros((k, N_CONTACT_SLOTS, 3)),
-        torques_nm=np.zeros((k, n_act)),
-        evaluated=np.zeros(k, dtype=bool),
-        failed_stance=np.full(k, -1),
-    )
-
-
-def evaluate_sequential(engine: Engine, req: Request) -> Response:
-    """One sample at a time, stopping once the request's outcome is decided."""
-    out = empty_response(req.q_init, engine.ctx.act_dof.size)
-    for i in range(req.lane.shape[0]):
-        r = engine.evaluate(_take(req, slice(i, i + 1)))
-        for field, value in zip(out, r, strict=True):
-            field[i] = value[0]
-        if (req.mode == "any" and r.feasible[0]) or (req.mode == "all" and not r.feasible[0]):
-            break
-    return out
-
-
-def run_batched(engine: Engine, planners: Sequence[Planner]) -> list[object]:
-    """Drive planners in lockstep: each round, one evaluation of every live planner's request.
-
-    Returns:
-        Each planner's return value (its ``StopIteration`` value).
-    """
-    results: list[object] = [None] * len(planners)
-    pending: dict[int, Request] = {}
-    for i, p in enumerate(planners):
-        try:
-            pending[i] = next(p)
-        except StopIteration as stop:
-            results[i] = stop.value
-    while pending:
-        ids = list(pending)
-        reqs = [pending[i] for i in ids]
-        # Requests of different iteration counts, flags or posture scales are evaluated apart.
-        groups: dict[tuple, list[int]] = {}
-        for j, r in enumerate(reqs):
-            groups.setdefault(
-                (
-                    r.iters,
-                    r.retract,
-                    r.clearance,
-                    len(_also_tuple(r.also)),
-                    r.posture_scale,
-                    r.com_scale,
-                ),
-                [],
-            ).append(j)
-        responses: list[Response | None] = [None] * len(reqs)
-        for members in groups.values():
-            merged = _concat([reqs[j] for j in members])
-            resp = engine.evaluate(merged)
-            s = 0
-            for j in members:
-                k = reqs[j].lane.shape[0]
-                responses[j] = Response(*(np.asarray(f)[s : s + k] for f in resp))
-                s += k
-        for i, resp in zip(ids, responses, strict=True):
-            assert resp is not None
-            try:
-                pending[i] = planners[i].send(resp)
-            except StopIteration as stop:
-                results[i] = stop.value
-                del pending[i]
-    return results
-
-
-def run_sequential(engine: Engine, planners: Sequence[Planner]) -> list[object]:
-    """Drive planners one after another, one sample at a time."""
-    results: list[object] = []
-    for p in planners:
-        try:
-            req = next(p)
-            while True:
-                req = p.send(evaluate_sequential(engine, req))
-        except StopIteration as stop:
-            results.append(stop.value)
-    return results
-
-
-def _concat(reqs: list[Request]) -> Request:
-    if len(reqs) == 1:
-        return reqs[0]
-    reqs = [r._replace(com_shift_m=_com_shift(r)) for r in reqs]
-    return reqs[0]._replace(
-        **{
-            f: jax.tree_util.tree_map(lambda *a: np.concatenate(a), *(getattr(r, f) for r in reqs))
-            for f in _SAMPLE_FIELDS
-        }
-    )

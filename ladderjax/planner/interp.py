@@ -27,14 +27,14 @@ import mujoco
 import numpy as np
 
 from ladderjax.feasibility.holds import Hold, Limb, Stance, stack_stances
-from ladderjax.planner.engine import (
+from ladderjax.planner.holdspec import free_stance, stance_of
+from ladderjax.planner.protocol import (
     N_CONTACT_SLOTS,
     Request,
     Response,
-    _rows,
     empty_response,
+    rows,
 )
-from ladderjax.planner.holdspec import free_stance, stance_of
 from ladderjax.robot.names import BODY_JOINTS
 
 if TYPE_CHECKING:
@@ -136,12 +136,12 @@ def _repair(
     q_init[:, body_adr] += (
         rng.uniform(-1, 1, (n, body_adr.size)) * s.repair_radius_rad * scale[:, None]
     )
-    stance = _rows(stances, np.full(n, j))
+    stance = rows(stances, np.full(n, j))
     resp = yield Request(
         lane=np.full(n, lane, dtype=np.int32),
         stance=stance,
         also=None,
-        goal=_rows(goal, np.full(n, j)),
+        goal=rows(goal, np.full(n, j)),
         q_init=q_init,
         q_prior=np.repeat(mid[None], n, axis=0),
         iters=s.dest_iters,

@@ -24,7 +24,8 @@ from ladderjax.planner.descent import (
     request,
     start_stance,
 )
-from ladderjax.planner.engine import Engine, run_batched, run_sequential
+from ladderjax.planner.drivers import run_batched, run_sequential
+from ladderjax.planner.engine import Engine
 from ladderjax.planner.holdspec import free_stance
 from ladderjax.planner.ik import make_ik_context
 from ladderjax.planner.plan import Plan
