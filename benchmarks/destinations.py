@@ -29,14 +29,10 @@ from ladderjax.config.grid import load_grid
 from ladderjax.config.hardware import load_hardware
 from ladderjax.feasibility.check import Reason
 from ladderjax.ladder.spec import LadderSpec
-from ladderjax.planner.descent import (
-    destination_samples,
-    problem_rng,
-    sample_request,
-)
 from ladderjax.planner.holdspec import free_stance
 from ladderjax.planner.run import build_setup, warm_up
-from ladderjax.planner.settings import PlannerSettings
+from ladderjax.planner.settings import PlannerSettings, problem_rng
+from ladderjax.planner.stages import destination_samples, sample_request
 from ladderjax.variants.hardware import HardwareVariant
 
 

@@ -16,10 +16,10 @@ import numpy as np
 jax.config.update("jax_enable_x64", True)
 
 from ladderjax.ladder.spec import LadderSpec  # noqa: E402
-from ladderjax.planner.descent import _perturb, problem_rng, request  # noqa: E402
 from ladderjax.planner.holdspec import free_stance, stance_of, to_hold, touching  # noqa: E402
 from ladderjax.planner.run import build_setup  # noqa: E402
-from ladderjax.planner.settings import PlannerSettings  # noqa: E402
+from ladderjax.planner.settings import PlannerSettings, problem_rng  # noqa: E402
+from ladderjax.planner.stages import perturb, request  # noqa: E402
 from ladderjax.variants.hardware import HardwareVariant  # noqa: E402
 
 
@@ -33,7 +33,7 @@ def main() -> None:
         holds = {k: to_hold(p.model, p.ladder, k, h, 0.4) for k, h in p.holds[0].items()}
         land = {k: (touching(h) if k.endswith("hand") else h) for k, h in holds.items()}
         seed = p.seeds[0][0]
-        q = _perturb(p, problem_rng(p, 0), seed, batch, settings)
+        q = perturb(p, problem_rng(p, 0), seed, batch, settings)
         req = request(p, stance_of(holds), (stance_of(land),), free_stance(), q,
                        np.repeat(seed[None], batch, 0), 40, "any", retract=False)  # fmt: skip
         t0 = time.perf_counter()

@@ -28,7 +28,7 @@ from ladderjax.feasibility.kinematics import kinematics
 from ladderjax.ladder.spec import LadderSpec
 from ladderjax.planner.descent import plan_problem
 from ladderjax.planner.holdspec import free_stance
-from ladderjax.planner.ik import IKWeights, _stance_residual, integrate, make_ik_context, solve_ik
+from ladderjax.planner.ik import IKWeights, integrate, make_ik_context, solve_ik, stance_residual
 from ladderjax.planner.plan import load_plan, save_plan
 from ladderjax.planner.protocol import empty_response
 from ladderjax.planner.run import build_setup, plan_all
@@ -92,7 +92,7 @@ def test_stance_jacobian_equals_finite_differences(ik: IKSetup) -> None:
     def residual(dx: jax.Array) -> tuple[jax.Array, jax.Array]:
         q = integrate(ik.ictx, jnp.asarray(ik.q_nominal), dx)
         d = mjx.com_pos(ik.mj, mjx.kinematics(ik.mj, mjx.make_data(ik.mj).replace(qpos=q)))
-        return _stance_residual(ik.mj, d, ik.stance, ik.ictx.dof, 1.0)
+        return stance_residual(ik.mj, d, ik.stance, ik.ictx.dof, 1.0)
 
     n_x = ik.ictx.dof.size
     r0, jac = jax.jit(residual)(jnp.zeros(n_x))
@@ -185,8 +185,8 @@ def test_engine_checks_every_also_stance(unmountable) -> None:
     """A request is feasible only at its stance and every ``also`` stance; the reason is the
     first failing one's (here: feet 0.3 m off their ground holds, a contact failure)."""
     from ladderjax.feasibility.check import Reason
-    from ladderjax.planner.descent import request, start_stance
     from ladderjax.planner.holdspec import offset, stance_of
+    from ladderjax.planner.stages import request, start_stance
 
     setup, _ = unmountable
     p = setup.problems[0]
@@ -205,9 +205,9 @@ def test_engine_checks_every_also_stance(unmountable) -> None:
 
 
 def start_holds_of(problem, limb: Limb):
-    from ladderjax.planner.descent import _holds
+    from ladderjax.planner.stages import holds_of
 
-    return _holds(problem, {limb: problem.start_holds[limb]}, problem.ladder.friction)[limb]
+    return holds_of(problem, {limb: problem.start_holds[limb]}, problem.ladder.friction)[limb]
 
 
 @pytest.mark.parametrize(

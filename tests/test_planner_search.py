@@ -35,18 +35,13 @@ from ladderjax.feasibility.holds import Stance
 from ladderjax.feasibility.kinematics import kinematics
 from ladderjax.ladder.spec import LadderSpec
 from ladderjax.planner.budget import DEFAULT_ATTEMPTS
-from ladderjax.planner.descent import (
-    _failure,
-    destination_samples,
-    plan_problem,
-    problem_rng,
-    sample_request,
-)
+from ladderjax.planner.descent import plan_problem
 from ladderjax.planner.drivers import run_batched, run_sequential
 from ladderjax.planner.holdspec import free_stance
 from ladderjax.planner.protocol import Response
 from ladderjax.planner.run import build_setup, warm_up
-from ladderjax.planner.settings import PlannerSettings
+from ladderjax.planner.settings import PlannerSettings, problem_rng
+from ladderjax.planner.stages import destination_samples, failure_of, sample_request
 from ladderjax.variants.hardware import HardwareVariant
 
 LADDER = LadderSpec(incline_deg=80.0, rung_spacing_m=0.25)
@@ -174,7 +169,7 @@ def test_blocking_constraint_is_the_type_that_rejected_most(setup) -> None:
         evaluated=np.ones(k, dtype=bool),
         failed_stance=np.array([-1 if r == Reason.OK else 0 for r in reasons]),
     )
-    f = _failure(ctx, p.model, "destination", resp)
+    f = failure_of(ctx, p.model, "destination", resp)
     assert f.reasons == Counter({"env_collision": 4, "contact": 3})
     pair = ctx.env_pairs
     g1, g2 = int(pair.geom1[1]), int(pair.geom2[1])

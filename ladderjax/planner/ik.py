@@ -180,7 +180,7 @@ def clamp_to_limits(
     )
 
 
-def _stance_residual(
+def stance_residual(
     m: mjx.Model, d: mjx.Data, stance: Stance, dof: np.ndarray, weight: float
 ) -> tuple[jax.Array, jax.Array]:
     """Weighted residuals (points then axes) and their Jacobians over ``dof``."""
@@ -310,8 +310,8 @@ def ik_step(
     """One projected LM step (with ``cand``: the clearance residuals of those pairs too)."""
     d = mjx.kinematics(m, mjx.make_data(m).replace(qpos=qpos))
     d = mjx.com_pos(m, d)
-    r1, j1 = _stance_residual(m, d, stance, ictx.dof, w.contact)
-    r2, j2 = _stance_residual(m, d, goal, ictx.dof, w.goal)
+    r1, j1 = stance_residual(m, d, stance, ictx.dof, w.contact)
+    r2, j2 = stance_residual(m, d, goal, ictx.dof, w.goal)
     r3, j3 = _posture_residual(ictx, qpos, q_prior, w)
     r4, j4 = _com_residual(ictx, m, d, com_prior_m, w.com)
     parts_r, parts_j = [r1, r2, r3, r4], [j1, j2, j3, j4]

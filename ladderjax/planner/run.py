@@ -19,11 +19,7 @@ from ladderjax.batch_models import compile_grid
 from ladderjax.feasibility.check import CheckSettings, make_context
 from ladderjax.ladder.spec import LadderSpec
 from ladderjax.planner import seed_cache
-from ladderjax.planner.descent import (
-    plan_problem,
-    request,
-    start_stance,
-)
+from ladderjax.planner.descent import plan_problem
 from ladderjax.planner.drivers import run_batched, run_sequential
 from ladderjax.planner.engine import Engine
 from ladderjax.planner.holdspec import free_stance
@@ -35,6 +31,7 @@ from ladderjax.planner.seed_setup import (
     seed_job,
 )
 from ladderjax.planner.settings import PlannerSettings, Problem
+from ladderjax.planner.stages import request, start_stance
 from ladderjax.variants.hardware import HardwareVariant
 
 log = logging.getLogger(__name__)

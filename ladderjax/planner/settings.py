@@ -10,6 +10,7 @@ a bad value is one :class:`~ladderjax.errors.ConfigError` naming the field, whoe
 from __future__ import annotations
 
 import math
+import zlib
 from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import cached_property
@@ -199,3 +200,10 @@ class Problem:
             side: np.array([self.model.joint(j).qposadr[0] for j in ARM_JOINTS[side]])
             for side in ("L", "R")
         }
+
+
+def problem_rng(problem: Problem, seed: int) -> np.random.Generator:
+    """The problem's random stream: from the seed and the problem's identity, not its lane,
+    so a plan does not depend on which other problems share the batch."""
+    key = f"{problem.ladder!r}|{problem.variant!r}".encode()
+    return np.random.default_rng([seed, zlib.crc32(key)])
