@@ -168,25 +168,13 @@ def sample_request(
     return req
 
 
-def _sample(
-    problem: Problem,
-    ctx: CheckContext,
-    rng: np.random.Generator,
-    s: PlannerSettings,
-    stage: str,
-    stance: Stance | list[Stance],
-    also: Sequence[Stance | list[Stance]],
-    goal: Stance,
-    q_ref: np.ndarray,
-    posture_scale: float = 1.0,
-    com_shift_m: np.ndarray | None = None,
-    clearance: bool = True,
+def _best(
+    problem: Problem, ctx: CheckContext, stage: str, req: Request
 ) -> Generator[Request, Response, tuple[int, Response]]:
-    """One inner sampling step (:func:`sample_request`): the feasible result closest to
-    ``q_ref``; raises :class:`Failure` at ``stage`` if none."""
-    req = sample_request(problem, rng, s, stance, also, goal, q_ref, posture_scale, com_shift_m)
-    resp = yield req._replace(clearance=clearance)
-    j = _pick(resp, q_ref, problem.body_qpos_adr)
+    """Evaluate one inner sampling step (a :func:`sample_request`): the feasible result closest
+    to the samples' prior; raises :class:`Failure` at ``stage`` if none."""
+    resp = yield req
+    j = _pick(resp, req.q_prior, problem.body_qpos_adr)
     if j is None:
         raise failure_of(ctx, problem.model, stage, resp)
     return j, resp
@@ -367,9 +355,8 @@ def plan_primitive(
             if not s.weight_shift:
                 raise failure_of(ctx, model, "lift", resp)
             lean = _com_shifts(problem, q_cur, [support] * n, s.com_shift_frac * scale, rng)
-            j, resp = yield from _sample(
-                problem, ctx, rng, s, "lift", s_full, [s_lift], free_stance(), q_cur, 1.0, lean
-            )
+            req = sample_request(problem, rng, s, s_full, [s_lift], free_stance(), q_cur, 1.0, lean)
+            j, resp = yield from _best(problem, ctx, "lift", req)
             q_from = resp.q[j]
             shift_knot = (q_from, resp.forces_n[j], resp.torques_nm[j])
 
@@ -416,19 +403,9 @@ def plan_primitive(
         # A limb swung well behind its hold moves the CoM off a marginal balance: lean the
         # samples toward the feet that carry the robot, as the destinations do.
         lean = _com_shifts(problem, q_ref, [support] * n, s.com_shift_frac * scale, rng)
-        j, resp = yield from _sample(
-            problem,
-            ctx,
-            rng,
-            s,
-            "waypoint",
-            s_support,
-            (),
-            goal,
-            q_ref,
-            s.waypoint_posture,
-            lean,
-            s.waypoint_clearance,
+        req = sample_request(problem, rng, s, s_support, (), goal, q_ref, s.waypoint_posture, lean)
+        j, resp = yield from _best(
+            problem, ctx, "waypoint", req._replace(clearance=s.waypoint_clearance)
         )
         knots.append(resp.q[j])
         knot_f.append(resp.forces_n[j])
