@@ -21,12 +21,10 @@ import time
 import jax
 import numpy as np
 
-jax.config.update("jax_enable_x64", True)
-
-from ladderjax.config.grid import load_grid  # noqa: E402
-from ladderjax.config.hardware import load_hardware  # noqa: E402
-from ladderjax.planner.run import build_setup, plan_all, warm_up  # noqa: E402
-from ladderjax.planner.settings import PlannerSettings  # noqa: E402
+from ladderjax.config.grid import load_grid
+from ladderjax.config.hardware import load_hardware
+from ladderjax.planner.run import build_setup, plan_all, warm_up
+from ladderjax.planner.settings import PlannerSettings
 
 
 def stratified(ladders: list, n: int) -> list:
@@ -36,6 +34,7 @@ def stratified(ladders: list, n: int) -> list:
 
 
 def main() -> None:
+    jax.config.update("jax_enable_x64", True)  # the check runs in float64
     ap = argparse.ArgumentParser(description="Planner throughput, batched against sequential.")
     ap.add_argument("--ladders", type=int, default=8)
     ap.add_argument("--variants", type=int, default=4)

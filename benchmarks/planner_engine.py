@@ -13,17 +13,16 @@ import time
 import jax
 import numpy as np
 
-jax.config.update("jax_enable_x64", True)
-
-from ladderjax.ladder.spec import LadderSpec  # noqa: E402
-from ladderjax.planner.holdspec import free_stance, stance_of, to_hold, touching  # noqa: E402
-from ladderjax.planner.run import build_setup  # noqa: E402
-from ladderjax.planner.settings import PlannerSettings, problem_rng  # noqa: E402
-from ladderjax.planner.stages import perturb, request  # noqa: E402
-from ladderjax.variants.hardware import HardwareVariant  # noqa: E402
+from ladderjax.ladder.spec import LadderSpec
+from ladderjax.planner.holdspec import free_stance, stance_of, to_hold, touching
+from ladderjax.planner.run import build_setup
+from ladderjax.planner.settings import PlannerSettings, problem_rng
+from ladderjax.planner.stages import perturb, request
+from ladderjax.variants.hardware import HardwareVariant
 
 
 def main() -> None:
+    jax.config.update("jax_enable_x64", True)  # the check runs in float64
     batches = [int(b) for b in (sys.argv[2].split(",") if len(sys.argv) > 2 else ["64", "1024"])]
     settings = PlannerSettings()
     lines = [f"device: {jax.devices()[0].device_kind}", "batch  compile_s  samples_per_s"]

@@ -65,11 +65,6 @@ def kinematics(m: mjx.Model, qpos: jax.Array, root_body: int = 1) -> Kinematics:
     )
 
 
-def point_world(kin: Kinematics, body_id: jax.Array, point_local_m: jax.Array) -> jax.Array:
-    """World position of a point given in a body's frame."""
-    return kin.xpos[body_id] + kin.xmat[body_id] @ point_local_m
-
-
 def point_jacobian(
     m: mjx.Model, kin: Kinematics, body_id: jax.Array, point_world_m: jax.Array
 ) -> jax.Array:
