@@ -31,6 +31,8 @@ jax.config.update("jax_enable_x64", True)
 
 SEED_STORE = Path(__file__).parent / "data" / "seeds"
 UPDATE_VAR = "LADDERJAX_TEST_SEEDS"
+# The session's seed folder (for the terminal summary, which runs after the fixture's teardown).
+_SESSION_SEEDS: list[Path] = []
 
 
 @pytest.fixture(scope="session", autouse=True)
@@ -46,8 +48,23 @@ def stored_seeds(tmp_path_factory: pytest.TempPathFactory):
             shutil.copy2(entry, folder / entry.name)
     previous = os.environ.get(seed_cache.ENV_VAR)
     os.environ[seed_cache.ENV_VAR] = str(folder)
+    _SESSION_SEEDS.append(folder)
     yield folder
     if previous is None:
         os.environ.pop(seed_cache.ENV_VAR, None)
     else:
         os.environ[seed_cache.ENV_VAR] = previous
+
+
+def pytest_terminal_summary(terminalreporter, exitstatus, config) -> None:
+    """Say when the suite computed seed sets the store lacks (the seed code changed since the
+    store was written): they cost tens of seconds each, and ``make test-seeds`` stores them."""
+    if not _SESSION_SEEDS or os.environ.get(UPDATE_VAR) == "update":
+        return
+    stored = {p.name for p in SEED_STORE.glob("*.pkl")}
+    computed = sorted(p.name for p in _SESSION_SEEDS[0].glob("*.pkl") if p.name not in stored)
+    if computed:
+        terminalreporter.write_line(
+            f"seeds: {len(computed)} seed set(s) computed that tests/data/seeds lacks; "
+            "`make test-seeds` stores them"
+        )

@@ -26,6 +26,7 @@ from mujoco import mjx
 import ladderjax
 from ladderjax.ladder import LadderSpec
 from ladderjax.robot.hubo import RobotBuild, build_hubo_spec
+from ladderjax.robot.root import ROOT_POS, ROOT_QPOS, ROOT_QUAT, blend_quat
 from ladderjax.scene import scene_spec
 from ladderjax.summary import head_top_ref_m
 from ladderjax.variants.apply import apply_variant
@@ -141,6 +142,9 @@ def test_joint_counts_and_names(stock: mujoco.MjModel) -> None:
     free = [j for j in range(stock.njnt) if stock.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE]
     assert [stock.joint(j).name for j in free] == ["root"]
     assert stock.body(stock.jnt_bodyid[free[0]]).name == "Body_Torso"
+    # ladderjax.robot.root's slices: the free joint's 7 qpos come first.
+    assert stock.jnt_qposadr[free[0]] == ROOT_QPOS.start == ROOT_POS.start == 0
+    assert (ROOT_POS.stop, ROOT_QUAT.start, ROOT_QUAT.stop) == (3, 3, ROOT_QPOS.stop) == (3, 3, 7)
     hinges = _hinge_names(stock)
     assert len(hinges) == 57
     assert len(BODY_HINGES) == 27 and len(FINGER_HINGES) == 30
@@ -151,6 +155,25 @@ def test_joint_counts_and_names(stock: mujoco.MjModel) -> None:
     assert (stock.nq, stock.nv) == (7 + 57, 6 + 57)
     for name, j in FACTS["joints"].items():
         assert stock.body(stock.joint(name).bodyid[0]).name == j["child"], name
+
+
+def test_blend_quat_matches_mujoco_slerp_at_the_ends_and_stays_unit() -> None:
+    rng = np.random.default_rng(0)
+    qa, qb = (q / np.linalg.norm(q) for q in rng.normal(size=(2, 4)))
+    np.testing.assert_allclose(blend_quat(qa, qb, 0.0), qa, atol=1e-12)
+    # qb or -qb (the same rotation), whichever lies in qa's hemisphere.
+    end = blend_quat(qa, qb, 1.0)
+    np.testing.assert_allclose(end, qb if np.dot(qa, qb) >= 0 else -qb, atol=1e-12)
+    mid = blend_quat(qa, qb, 0.5)
+    assert abs(np.linalg.norm(mid) - 1.0) < 1e-12
+    # The midpoint of nlerp is the midpoint of slerp (both bisect the arc).
+    dq = np.zeros(3)
+    qb_h = qb if np.dot(qa, qb) >= 0 else -qb
+    mujoco.mju_subQuat(dq, qb_h, qa)
+    slerp = np.zeros(4)
+    mujoco.mju_copy(slerp, qa)
+    mujoco.mju_quatIntegrate(slerp, dq, 0.5)
+    np.testing.assert_allclose(mid, slerp, atol=1e-9)
 
 
 def test_actuators(stock: mujoco.MjModel) -> None:

@@ -36,11 +36,10 @@ from ladderjax.planner.protocol import (
     rows,
 )
 from ladderjax.robot.names import BODY_JOINTS
+from ladderjax.robot.root import ROOT_QUAT, blend_quat
 
 if TYPE_CHECKING:
     from ladderjax.planner.settings import PlannerSettings
-
-ROOT_QUAT = slice(3, 7)
 
 
 class Path(NamedTuple):
@@ -66,10 +65,7 @@ class Path(NamedTuple):
 def midpoint(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Joint-space midpoint; the root quaternion by normalized averaging (same hemisphere)."""
     m = 0.5 * (a + b)
-    qa, qb = a[ROOT_QUAT], b[ROOT_QUAT]
-    qb = qb if np.dot(qa, qb) >= 0 else -qb
-    quat = qa + qb
-    m[ROOT_QUAT] = quat / np.linalg.norm(quat)
+    m[ROOT_QUAT] = blend_quat(a[ROOT_QUAT], b[ROOT_QUAT], 0.5)
     return m
 
 

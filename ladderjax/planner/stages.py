@@ -26,6 +26,7 @@ from ladderjax.planner.protocol import (
     Response,
 )
 from ladderjax.planner.settings import PlannerSettings, Problem
+from ladderjax.robot.root import ROOT_POS
 
 # Index of the next primitive's lift stance among a destination's stances (new, landing, lift).
 NEXT_LIFT = 2
@@ -128,7 +129,7 @@ def perturb(
     scale = np.arange(n) / max(n - 1, 1)
     q = np.array(np.broadcast_to(q_seed, (n, q_seed.shape[-1])))
     q[:, adr] += rng.uniform(-1, 1, (n, adr.size)) * s.joint_radius_rad * scale[:, None]
-    q[:, :3] += rng.uniform(-1, 1, (n, 3)) * s.root_radius_m * scale[:, None]
+    q[:, ROOT_POS] += rng.uniform(-1, 1, (n, 3)) * s.root_radius_m * scale[:, None]
     return q
 
 
