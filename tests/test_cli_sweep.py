@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from ladderjax import cli
-from ladderjax.sweep import grid
+from ladderjax.sweep import spec as sweep_spec
 
 
 @pytest.mark.parametrize(
@@ -35,7 +35,7 @@ def test_mode_flag_reaches_the_sweep(
         cli.main(["sweep", *flags, "--out", str(tmp_path / "out"), "--device", "cpu"])
     ((spec, kwargs),) = seen
     assert spec.mode == mode and kwargs["batch"] == batch
-    assert grid.sweep_inputs(spec)["mode"] == mode
+    assert sweep_spec.sweep_inputs(spec)["mode"] == mode
     assert kwargs["record"]["execution"]["batch"] == batch
 
 

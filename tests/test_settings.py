@@ -20,7 +20,7 @@ from ladderjax.cli import main
 from ladderjax.errors import ConfigError
 from ladderjax.ladder.spec import LadderSpec
 from ladderjax.planner.settings import PlannerSettings, SettingError
-from ladderjax.sweep.grid import SweepSpec
+from ladderjax.sweep.spec import SweepSpec
 from ladderjax.variants.hardware import HardwareVariant
 
 

@@ -7,13 +7,6 @@ devices (:func:`select_devices`), ``--backend ray`` runs it as Ray tasks (:func:
 """
 
 from .devices import select_devices as select_devices
-from .grid import PAPER_VARIANTS as PAPER_VARIANTS
-from .grid import SweepProblem as SweepProblem
-from .grid import SweepSpec as SweepSpec
-from .grid import load_sweep as load_sweep
-from .grid import split_chunks as split_chunks
-from .grid import sweep_inputs as sweep_inputs
-from .grid import sweep_problems as sweep_problems
 from .physics import SweepPhysics as SweepPhysics
 from .physics import validate_chunk as validate_chunk
 from .progress import ProgressBar as ProgressBar
@@ -24,6 +17,13 @@ from .runner import GridPlanner as GridPlanner
 from .runner import OutOfMemoryError as OutOfMemoryError
 from .runner import SweepResult as SweepResult
 from .runner import run_sweep as run_sweep
+from .spec import PAPER_VARIANTS as PAPER_VARIANTS
+from .spec import SweepProblem as SweepProblem
+from .spec import SweepSpec as SweepSpec
+from .spec import load_sweep as load_sweep
+from .spec import split_chunks as split_chunks
+from .spec import sweep_inputs as sweep_inputs
+from .spec import sweep_problems as sweep_problems
 from .store import RESOLVED_JSON as RESOLVED_JSON
 from .store import RESULTS_CSV as RESULTS_CSV
 from .store import RESULTS_PARQUET as RESULTS_PARQUET

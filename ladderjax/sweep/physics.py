@@ -61,7 +61,7 @@ class SweepPhysics:
 
 def physics_inputs(physics: SweepPhysics | None) -> dict[str, Any]:
     """``validate`` and ``physics`` (backend and settings, ``None`` without validation): the
-    part of a sweep's inputs (:func:`ladderjax.sweep.grid.sweep_inputs`) that physics adds."""
+    part of a sweep's inputs (:func:`ladderjax.sweep.spec.sweep_inputs`) that physics adds."""
     if physics is None:
         return {"validate": False, "physics": None}
     settings = dataclasses.asdict(physics.settings)

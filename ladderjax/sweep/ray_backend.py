@@ -42,13 +42,6 @@ import jax
 
 from ladderjax.errors import ConfigError, LadderjaxError, field_error
 from ladderjax.sweep.devices import ALL, DeviceChoice, select_devices
-from ladderjax.sweep.grid import (
-    SweepProblem,
-    SweepSpec,
-    split_chunks,
-    sweep_inputs,
-    sweep_problems,
-)
 from ladderjax.sweep.progress import SweepProgress
 from ladderjax.sweep.runner import (
     GridPlanner,
@@ -57,6 +50,13 @@ from ladderjax.sweep.runner import (
     commit_chunk,
     plan_or_none,
     table_order,
+)
+from ladderjax.sweep.spec import (
+    SweepProblem,
+    SweepSpec,
+    split_chunks,
+    sweep_inputs,
+    sweep_problems,
 )
 from ladderjax.sweep.store import (
     assemble_results,

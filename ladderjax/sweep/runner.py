@@ -35,16 +35,16 @@ from typing import TYPE_CHECKING, Any
 from ladderjax.errors import ConfigError, LadderjaxError
 from ladderjax.planner.plan import Plan, save_plan
 from ladderjax.planner.run import Setup, build_setup, plan_all
-from ladderjax.sweep.grid import (
+from ladderjax.sweep.physics import validate_chunk
+from ladderjax.sweep.progress import SweepProgress
+from ladderjax.sweep.rows import physics_columns, result_row
+from ladderjax.sweep.spec import (
     SweepProblem,
     SweepSpec,
     split_chunks,
     sweep_inputs,
     sweep_problems,
 )
-from ladderjax.sweep.physics import validate_chunk
-from ladderjax.sweep.progress import SweepProgress
-from ladderjax.sweep.rows import physics_columns, result_row
 from ladderjax.sweep.store import (
     RowKey,
     assemble_results,
@@ -236,7 +236,7 @@ def run_sweep(
     """Plan every problem of ``spec`` into the results folder ``out``.
 
     Args:
-        spec: The sweep (:func:`ladderjax.sweep.grid.load_sweep`).
+        spec: The sweep (:func:`ladderjax.sweep.spec.load_sweep`).
         out: Results folder: new or empty, or (``resume``) one holding this sweep.
         chunk_size: Problems planned together and committed as one file.
         batch: Samples per compiled call of the planner's engine.

@@ -44,8 +44,8 @@ from ladderjax.report.table import (
     validate_results,
     write_results,
 )
-from ladderjax.sweep.grid import first_difference
 from ladderjax.sweep.physics import physics_inputs
+from ladderjax.sweep.spec import first_difference
 
 RESOLVED_JSON = "resolved_config.json"
 CHUNKS_DIR = "chunks"
@@ -121,7 +121,7 @@ def prepare_dir(out: Path, inputs: Mapping[str, Any], record: Mapping[str, Any],
 
     Args:
         out: The results folder.
-        inputs: :func:`ladderjax.sweep.grid.sweep_inputs` of the sweep.
+        inputs: :func:`ladderjax.sweep.spec.sweep_inputs` of the sweep.
         record: More of the run to record (files, execution choices); not compared.
         resume: Continue the sweep already in ``out``.
 
