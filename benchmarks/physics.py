@@ -9,7 +9,7 @@ summed over the batch:
   compilation timed apart (the first call per batch size compiles; then it runs again).
 
 Both with the contact set ``--contacts`` (``all``: MuJoCo's filter, every robot-world pair;
-``pairs``: the explicit pairs of ``ladderjax.physics.pairs``) and ``--iterations`` solver
+``pairs``: the explicit pairs of ``ladderjax.physics.contact_pairs``) and ``--iterations`` solver
 iterations. Outcome metrics are not timed.
 
     python benchmarks/physics.py                                # CPU defaults (short)

@@ -28,7 +28,7 @@ from typing import Any
 import mujoco
 
 from ladderjax.ladder.spec import LadderSpec, RungSection, StringerSection
-from ladderjax.physics.pairs import use_pairs
+from ladderjax.physics.contact_pairs import use_pairs
 from ladderjax.physics.settings import PhysicsSettings
 from ladderjax.robot.hubo import RobotBuild
 from ladderjax.robot.names import FINGER_ACTUATORS, SIDES
