@@ -54,8 +54,8 @@ def _progress(done: int, total: int) -> None:
 def _cmd_summary(args: argparse.Namespace) -> int:
     from ladderjax.config import load_grid, load_hardware
     from ladderjax.export import export_models
+    from ladderjax.model_summary import format_summary, run_summary
     from ladderjax.provenance import write_resolved
-    from ladderjax.summary import format_summary, run_summary
 
     t0 = time.perf_counter()
     hardware = load_hardware(args.variants)

@@ -1,9 +1,10 @@
-"""The embedded default job (until the sweep exists): build, stack and describe the models.
+"""``ladderjax summary``: build, stack and describe the models of a hardware file x a ladder grid.
 
 For every (hardware variant, ladder) of a hardware file and a ladder grid it builds the scene
 with MjSpec, compiles it, stacks all scenes into one batched ``mjx.Model``, runs one batched
 forward-kinematics call over the stack as a check that the batch is usable, and reports the
-model facts, the variants' effective parameters and the timings.
+model facts, the variants' effective parameters and the timings. (A results table's summary
+is :mod:`ladderjax.report.summary`.)
 """
 
 from __future__ import annotations
