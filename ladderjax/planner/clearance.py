@@ -173,7 +173,7 @@ def _residual_of(
         )
         live = dist < margin_m
         if skip is not None:
-            live = live & ~skip[sel]
+            live = live & ~jnp.asarray(skip)[sel]
         ok = live & jnp.isfinite(dist) & jnp.all(jnp.isfinite(grad_x), axis=-1)
         res.append(jnp.where(ok, margin_m - dist, 0.0))
         jac.append(jnp.where(ok[:, None], -grad_x, 0.0))

@@ -1,0 +1,208 @@
+"""The IK's clearance residuals (``ladderjax.planner.clearance``).
+
+What is tested here, on a crouched configuration at a 75 deg / 0.25 m ladder with the arms
+perturbed (hands, shins and feet among the rungs; margins widened to 5 cm / 2 cm so that many
+pairs of every type count):
+
+- the broad phase keeps every pair of a group that MuJoCo's C engine (``mj_geomDistance``)
+  puts inside the margin, where a group has at most ``k`` of them, and the ``k`` closest
+  otherwise;
+- each live residual is ``margin - d`` with ``d`` the C engine's distance of that pair where
+  the pair is apart, and above the margin where the C engine says it overlaps (for deep
+  overlaps the check's depth and MuJoCo's contact depth may differ: 3.8 vs 2.0 cm for a
+  thigh box 2 cm into a rung here); box-box pairs use the separating-axis value (the exact
+  penetration when they overlap, a lower bound of the distance when apart); intended pairs
+  never count;
+- the residuals' Jacobian over the IK's unknowns equals central finite differences of the
+  residuals (the unknowns moved by ``ik.integrate``, the candidate set held fixed).
+"""
+
+from __future__ import annotations
+
+import jax
+import jax.numpy as jnp
+import mujoco
+import numpy as np
+import pytest
+from mujoco import mjx
+
+from ladderjax.feasibility.check import make_context
+from ladderjax.feasibility.distance import BOX
+from ladderjax.feasibility.pairs import GeomPairs
+from ladderjax.ladder.spec import LadderSpec
+from ladderjax.planner import clearance as clr
+from ladderjax.planner.ik import integrate, make_ik_context
+from ladderjax.scene import scene_spec
+
+LADDER = LadderSpec(incline_deg=75.0, rung_spacing_m=0.25)
+ENV_MARGIN_M, SELF_MARGIN_M = 0.05, 0.02
+K = 16
+
+
+class Scene:
+    def __init__(self) -> None:
+        m = scene_spec(LADDER).spec.compile()
+        self.model = m
+        self.mj = mjx.put_model(m)
+        self.ctx = make_context(m)
+        self.ictx = make_ik_context(m, self.ctx)
+        self.cctx = self.ictx.clearance
+        q = np.array(m.key_qpos[0])
+        nominal = {"RHP": -1.0, "LHP": -1.0, "RKP": 1.6, "LKP": 1.6, "RAP": -0.6, "LAP": -0.6,
+                   "RSP": -1.9, "LSP": -1.9, "REP": -0.4, "LEP": -0.4}  # fmt: skip
+        for name, value in nominal.items():
+            q[m.joint(name).qposadr[0]] = value
+        q[0], q[2] = 0.25, 0.72
+        rng = np.random.default_rng(3)
+        adr = self.ictx.body_qpos_adr
+        q[adr] += rng.uniform(-0.15, 0.15, adr.size)
+        self.q = q
+        # No pair is intended: every environment pair counts.
+        self.intended = np.zeros(self.cctx.env_pairs.geom1.size, dtype=bool)
+
+    def data(self, q: jax.Array) -> mjx.Data:
+        d = mjx.kinematics(self.mj, mjx.make_data(self.mj).replace(qpos=q))
+        return mjx.com_pos(self.mj, d)
+
+    def c_distances(self, pairs: GeomPairs, margin_m: float) -> np.ndarray:
+        """MuJoCo C's distance of every pair (``margin_m``: beyond it, the margin)."""
+        data = mujoco.MjData(self.model)
+        data.qpos[:] = self.q
+        mujoco.mj_kinematics(self.model, data)
+        fromto = np.zeros(6)
+        return np.array(
+            [
+                mujoco.mj_geomDistance(self.model, data, int(a), int(b), margin_m, fromto)
+                for a, b in zip(pairs.geom1, pairs.geom2, strict=True)
+            ]
+        )
+
+
+@pytest.fixture(scope="module")
+def scene() -> Scene:
+    return Scene()
+
+
+@pytest.fixture(scope="module")
+def candidates(scene: Scene) -> clr.Candidates:
+    fn = jax.jit(lambda q: clr.select(scene.cctx, scene.mj, scene.data(q), scene.intended, K))
+    return jax.tree_util.tree_map(np.asarray, fn(jnp.asarray(scene.q)))
+
+
+def _groups(pairs: GeomPairs):
+    for g, (t1, t2) in enumerate(pairs.group_types.tolist()):
+        lo, hi = int(pairs.group_starts[g]), int(pairs.group_starts[g + 1])
+        if hi > lo:
+            yield (t1, t2), lo, hi
+
+
+@pytest.mark.parametrize("kind", ["env", "self"])
+def test_broad_phase_keeps_every_pair_inside_the_margin(scene, candidates, kind) -> None:
+    pairs = scene.cctx.env_pairs if kind == "env" else scene.cctx.self_pairs
+    margin = ENV_MARGIN_M if kind == "env" else SELF_MARGIN_M
+    chosen = set(np.asarray(getattr(candidates, kind)).tolist())
+    dist = scene.c_distances(pairs, margin)
+    n_inside = 0
+    for types, lo, hi in _groups(pairs):
+        inside = [i for i in range(lo, hi) if dist[i] < margin]
+        n_inside += len(inside)
+        kept = {i for i in chosen if lo <= i < hi}
+        assert len(kept) == min(K, hi - lo), types
+        if types == (BOX, BOX):
+            continue  # ranked by the separating-axis value (next test), not C's distance
+        if len(inside) <= K:
+            assert set(inside) <= kept, (types, sorted(set(inside) - kept))
+        else:  # the K closest: none left out is closer than one kept
+            assert max(dist[i] for i in kept) <= min(dist[i] for i in inside if i not in kept)
+    assert n_inside >= 3  # the configuration does bring pairs inside the margins
+
+
+def _residual(scene: Scene, cand: clr.Candidates):
+    cand = clr.Candidates(jnp.asarray(cand.env), jnp.asarray(cand.self))
+
+    def fn(dx: jax.Array):
+        q = integrate(scene.ictx, jnp.asarray(scene.q), dx)
+        return clr.residual(
+            scene.cctx,
+            scene.mj,
+            scene.data(q),
+            cand,
+            scene.intended,
+            K,
+            ENV_MARGIN_M,
+            SELF_MARGIN_M,
+            1.0,
+        )
+
+    return jax.jit(fn)
+
+
+def test_residuals_are_the_margin_minus_mujocos_distance(scene, candidates) -> None:
+    res, _ = _residual(scene, candidates)(jnp.zeros(scene.cctx.dof.size))
+    res = np.asarray(res)
+    n_env = candidates.env.size
+    live = 0
+    for kind, idx, part in (
+        ("env", candidates.env, res[:n_env]),
+        ("self", candidates.self, res[n_env:]),
+    ):
+        pairs = scene.cctx.env_pairs if kind == "env" else scene.cctx.self_pairs
+        margin = ENV_MARGIN_M if kind == "env" else SELF_MARGIN_M
+        dist = scene.c_distances(pairs, margin)
+        box = scene.model.geom_type[pairs.geom1] == BOX
+        box &= scene.model.geom_type[pairs.geom2] == BOX
+        for i, r in zip(idx.tolist(), part.tolist(), strict=True):
+            if box[i]:
+                # The separating-axis value: never above the distance; exact when overlapping.
+                if r > 0.0:
+                    assert margin - r <= dist[i] + 1e-9, (kind, i)
+                    if dist[i] < 0.0:
+                        assert margin - r == pytest.approx(dist[i], abs=1e-6)
+                continue
+            if dist[i] >= 0.0:
+                expected = max(margin - dist[i], 0.0)
+                assert r == pytest.approx(expected, abs=1e-6), (kind, i)
+            else:
+                # Overlapping: the check's penetration depth (exact separating-axis depth of
+                # the core segment, plus the radius) and MuJoCo's contact depth may differ for
+                # deep overlaps; both say the pair penetrates.
+                assert r > margin, (kind, i)
+            live += r > 0.0
+    assert live >= 3
+
+
+def test_intended_pairs_never_count(scene, candidates) -> None:
+    fn = jax.jit(
+        lambda q, intended: clr.residual(
+            scene.cctx,
+            scene.mj,
+            scene.data(q),
+            clr.Candidates(jnp.asarray(candidates.env), jnp.asarray(candidates.self)),
+            intended,
+            K,
+            ENV_MARGIN_M,
+            SELF_MARGIN_M,
+            1.0,
+        )[0]
+    )
+    q = jnp.asarray(scene.q)
+    all_intended = np.ones_like(scene.intended)
+    res = np.asarray(fn(q, all_intended))
+    assert np.all(res[: candidates.env.size] == 0.0)
+    assert np.array_equal(
+        res[candidates.env.size :], np.asarray(fn(q, scene.intended))[candidates.env.size :]
+    )
+
+
+def test_jacobian_equals_finite_differences(scene, candidates) -> None:
+    fn = _residual(scene, candidates)
+    n_x = scene.cctx.dof.size
+    r0, jac = fn(jnp.zeros(n_x))
+    h = 1e-6
+    fd = np.stack(
+        [(np.asarray(fn(h * e)[0]) - np.asarray(fn(-h * e)[0])) / (2 * h) for e in np.eye(n_x)],
+        axis=1,
+    )
+    live = np.asarray(r0) > 1e-4  # clear of the margin's kink
+    assert live.sum() >= 3
+    np.testing.assert_allclose(np.asarray(jac)[live], fd[live], atol=1e-5)
