@@ -315,7 +315,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     devices_choice = parse_devices(args.devices)
     _configure_jax(args.device)
     from ladderjax.physics import PhysicsSettings
-    from ladderjax.report.table import column, has_physics, read_results
+    from ladderjax.report.table import N_MOUNT, column, has_physics, read_results
     from ladderjax.sweep import PAPER_VARIANTS, ProgressBar, SweepPhysics, load_sweep, run_sweep
 
     variants_file = DEFAULT_VARIANTS if args.variants is None else args.variants
@@ -403,7 +403,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         print(
             f"physics: {n_success} plans completed in full; primitives completed "
             f"{int(completed.sum())} of {int(column(table, 'n_planned').to_numpy().sum())} "
-            f"planned; {int((completed >= 3).sum())} mounted in physics"
+            f"planned; {int((completed >= N_MOUNT).sum())} mounted in physics"
         )
     print(f"wrote {result.results_parquet}, {result.results_csv}, plans in {args.out}/plans/")
     print(f"done in {result.wall_s:.1f} s")

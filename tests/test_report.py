@@ -37,7 +37,7 @@ from ladderjax.report import (
     write_report,
     write_results,
 )
-from ladderjax.report.table import BLOCKING_CONSTRAINTS
+from ladderjax.report.table import BLOCKING_CONSTRAINTS, N_FULL_CYCLE, N_MOUNT
 
 NOTEBOOK = Path(__file__).resolve().parents[1] / "notebooks" / "heatmaps.ipynb"
 
@@ -132,6 +132,14 @@ def _error_line(df: pd.DataFrame) -> str:
 def test_schema_columns_match_fixture(results: pd.DataFrame) -> None:
     assert [c.name for c in RESULT_COLUMNS if not c.optional] == list(results.columns)
     assert [c for c in RESULT_COLUMNS if c.optional] == list(PHYSICS_COLUMNS)
+
+
+def test_the_tables_scale_is_the_planners_primitives() -> None:
+    """The table's primitive names and its mount / full-climb counts are the planner's."""
+    from ladderjax.planner.primitives import CLIMB, MOUNT, PRIMITIVES
+
+    assert tuple(p.name for p in PRIMITIVES) == PRIMITIVE_NAMES
+    assert (len(MOUNT), len(MOUNT) + len(CLIMB)) == (N_MOUNT, N_FULL_CYCLE)
 
 
 def test_validate_accepts_and_fixes_dtypes(results: pd.DataFrame) -> None:

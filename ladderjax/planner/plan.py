@@ -23,6 +23,7 @@ from ladderjax.config.strict import at_key, from_mapping, short_repr
 from ladderjax.errors import ConfigError, SpecError, field_error
 from ladderjax.feasibility.holds import LIMBS, MAX_AXES, MAX_CONTACTS, NO_GEOM, Stance
 from ladderjax.ladder.spec import LadderSpec
+from ladderjax.report.table import N_FULL_CYCLE, N_MOUNT
 from ladderjax.robot.names import BODY_JOINTS
 from ladderjax.variants.hardware import HardwareVariant
 
@@ -108,12 +109,12 @@ class Plan:
     @property
     def mounted(self) -> bool:
         """The first 3 primitives (the mount) are planned."""
-        return self.n_planned >= 3
+        return self.n_planned >= N_MOUNT
 
     @property
     def fully_solved(self) -> bool:
         """All 7 primitives are planned."""
-        return self.n_planned >= 7
+        return self.n_planned >= N_FULL_CYCLE
 
     def first_failure(self) -> PrimitiveStatus | None:
         """The failed primitive instance, if any."""
