@@ -2,7 +2,7 @@
 
 Every case runs a ``ladderjax`` command in-process (``ladderjax.cli.main``) on a file or flag
 built by hand here (no planning run), and must exit with status 2, print exactly one line on
-stderr and no traceback, not hang (a 120 s guard), and leave nothing behind in its folder that a
+stderr and no traceback, end within 10 s, and leave nothing behind in its folder that a
 later run could take for results (the folder's listing is the same before and after). A few
 cases also run end to end as ``python -m ladderjax`` in a subprocess.
 
@@ -44,10 +44,12 @@ ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "tests" / "data"
 HARDWARE = ROOT / "configs" / "hardware.yaml"
 GRID = ROOT / "sweeps" / "default.yaml"
-# A hang guard, not a timing: a bad input is refused before any real work (well under a second
-# in process), while an unbounded one (a YAML alias bomb, a FIFO, a 10^9-ladder grid) would run
-# on for minutes; the margin covers a subprocess's imports on a loaded 2-core machine.
-LIMIT_S = 120.0
+# An in-process case is refused before any real work (well under a second), while an unbounded
+# one (a YAML alias bomb, a FIFO, a 10^9-ladder grid) would run on for minutes: 10 s is the
+# issue's bound with a wide margin. A subprocess case also pays the interpreter's imports (JAX,
+# MuJoCo: seconds, more on a loaded 2-core machine), so its bound is a hang guard only.
+LIMIT_S = 10.0
+SUBPROCESS_LIMIT_S = 120.0
 
 # A case builds its inputs in a folder and returns the command line to run there.
 Case = Callable[[Path], list[str]]
@@ -396,7 +398,7 @@ def _listing(folder: Path) -> list[str]:
 def test_bad_input_is_one_line(
     name: str, tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch
 ) -> None:
-    """Status 2, one stderr line, no traceback, no hang, nothing left behind."""
+    """Status 2, one stderr line, no traceback, within 10 s, nothing left behind."""
     monkeypatch.chdir(tmp_path)  # a relative --out (or any stray write) lands here
     argv = ALL_CASES[name](tmp_path)
     before = _listing(tmp_path)
@@ -445,7 +447,7 @@ def test_python_m_ladderjax(name: str, tmp_path: Path) -> None:
         [sys.executable, "-m", "ladderjax", *argv],
         capture_output=True,
         text=True,
-        timeout=LIMIT_S,
+        timeout=SUBPROCESS_LIMIT_S,
         cwd=tmp_path,
         check=False,
     )
@@ -453,7 +455,7 @@ def test_python_m_ladderjax(name: str, tmp_path: Path) -> None:
     lines = done.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("ladderjax: error:"), done.stderr
     assert "Traceback" not in done.stderr
-    assert time.perf_counter() - t0 < LIMIT_S
+    assert time.perf_counter() - t0 < SUBPROCESS_LIMIT_S
     assert _listing(tmp_path) == before
 
 
@@ -462,7 +464,7 @@ def test_python_m_ladderjax_help() -> None:
         [sys.executable, "-m", "ladderjax", "--help"],
         capture_output=True,
         text=True,
-        timeout=LIMIT_S,
+        timeout=SUBPROCESS_LIMIT_S,
         check=False,
     )
     assert done.returncode == 0 and "validate" in done.stdout
