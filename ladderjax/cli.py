@@ -112,10 +112,13 @@ def _planner_settings(args: argparse.Namespace) -> PlannerSettings:
     error naming its flag."""
     from ladderjax.planner.settings import PlannerSettings, SettingError
 
+    # argparse's attribute of each flag (``--max-attempts`` -> ``max_attempts``); a command
+    # without the flag (sweep has no --seed) leaves the setting at its default.
+    dests = {
+        name: flag.removeprefix("--").replace("-", "_") for name, flag in PLANNER_FLAGS.items()
+    }
     given: dict[str, Any] = {
-        name: getattr(args, flag[2:].replace("-", "_"))
-        for name, flag in PLANNER_FLAGS.items()
-        if hasattr(args, flag[2:].replace("-", "_"))
+        name: getattr(args, dest) for name, dest in dests.items() if hasattr(args, dest)
     }
     try:
         return PlannerSettings(**given)
