@@ -24,7 +24,7 @@ from ladderjax.report.table import (
     N_FULL_CYCLE,
     N_MOUNT,
     NO_PLAN,
-    VARIANT_PARAMETERS,
+    VARIANT_COLUMNS,
     column,
     has_physics,
     ladder_count,
@@ -268,10 +268,10 @@ def summary_markdown(df: pd.DataFrame, images: bool = True, source: str = "") ->
     if physics:
         lines += _physics_markdown(summary)
     lines += ["## Variants", ""]
-    params = df.drop_duplicates("variant")[["variant", *VARIANT_PARAMETERS]]
+    params = df.drop_duplicates("variant")[["variant", *VARIANT_COLUMNS]]
     lines.append(
         _markdown_table(
-            ["variant", *VARIANT_PARAMETERS],
+            ["variant", *VARIANT_COLUMNS],
             [[r[0], *(f"{v:g}" for v in r[1:])] for r in params.itertuples(index=False)],
         )
     )

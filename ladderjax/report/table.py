@@ -22,6 +22,7 @@ import pandas as pd
 from pandas.api import types as pdt
 
 from ladderjax.errors import ConfigError, field_error
+from ladderjax.variants.hardware import VARIANT_PARAMETERS
 
 ColumnKind = Literal["str", "float", "int", "bool"]
 
@@ -47,15 +48,8 @@ BLOCKING_CONSTRAINTS: tuple[str, ...] = (
     "equilibrium",
     "non_finite",
 )
-VARIANT_PARAMETERS: tuple[str, ...] = (
-    "leg_pitch_extra_deg",
-    "shin_thickness_delta_m",
-    "finger_torque_nm",
-    "thumb_torque_nm",
-    "friction",
-    "joint_torque_scale",
-    "torso_payload_kg",
-)
+# A variant's parameters, one float column each, from the variant's own schema.
+VARIANT_COLUMNS: tuple[str, ...] = tuple(p.name for p in VARIANT_PARAMETERS)
 LADDER_KEY: tuple[str, ...] = ("incline_deg", "rung_spacing_m")
 ROW_KEY: tuple[str, ...] = ("variant", *LADDER_KEY, "seed")
 
@@ -81,13 +75,7 @@ NO_PLAN = "no plan"
 
 PLAN_COLUMNS: tuple[Column, ...] = (
     Column("variant", "str", "hardware variant name (configs/hardware.yaml)"),
-    Column("leg_pitch_extra_deg", "float", "variant: hip/knee/ankle pitch range widened, deg"),
-    Column("shin_thickness_delta_m", "float", "variant: shin front surface moved, m"),
-    Column("finger_torque_nm", "float", "variant: finger motor torque limit, N m"),
-    Column("thumb_torque_nm", "float", "variant: thumb motor torque limit, N m"),
-    Column("friction", "float", "variant: friction of the robot's contact surfaces"),
-    Column("joint_torque_scale", "float", "variant: factor on every body joint's torque limit"),
-    Column("torso_payload_kg", "float", "variant: extra mass at the torso, kg"),
+    *(Column(p.name, "float", p.doc) for p in VARIANT_PARAMETERS),
     Column("incline_deg", "float", "ladder inclination from horizontal, deg (90 = vertical)"),
     Column("rung_spacing_m", "float", "ladder rung spacing, m"),
     Column("seed", "int", "planner seed"),
@@ -264,6 +252,12 @@ def _check_values(df: pd.DataFrame, where: str) -> None:
             lo_txt = f"> {lo:g}" if lo_open else f">= {lo:g}"
             allowed = f"a number {lo_txt} and <= {hi:g} (a ladder's range)"
             raise _bad(name, _first_bad(column(df, name), outside), allowed, where)
+    for p in VARIANT_PARAMETERS:
+        values = df[p.name].to_numpy()
+        outside = (values < p.lo) | (values > p.hi)
+        if outside.any():
+            allowed = f"a number in [{p.lo:g}, {p.hi:g}] (a variant's range)"
+            raise _bad(p.name, _first_bad(column(df, p.name), outside), allowed, where)
     for name, allowed in _ALLOWED_VALUES.items():
         unknown = ~df[name].isin(allowed).to_numpy()
         if unknown.any():
@@ -276,7 +270,7 @@ def _check_values(df: pd.DataFrame, where: str) -> None:
         raise _bad("(variant, incline_deg, rung_spacing_m, seed)", row, "one row per key", where)
     if has_physics(df):
         _check_physics(df, n_planned, where)
-    for name in VARIANT_PARAMETERS:
+    for name in VARIANT_COLUMNS:
         n_values = df.groupby("variant", sort=False)[name].nunique(dropna=False)
         several = n_values.to_numpy() > 1
         if several.any():

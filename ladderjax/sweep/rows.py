@@ -18,7 +18,7 @@ from ladderjax.ladder.spec import LadderSpec
 from ladderjax.physics.outcome import Outcome
 from ladderjax.planner.plan import Plan, PrimitiveStatus
 from ladderjax.report.table import BLOCKING_CONSTRAINTS, BLOCKING_STAGES, NO_PLAN
-from ladderjax.variants.hardware import HardwareVariant
+from ladderjax.variants.hardware import HardwareVariant, parameter_values
 
 
 def blocking_columns(status: PrimitiveStatus | None) -> dict[str, str]:
@@ -74,13 +74,7 @@ def result_row(
     n_planned = plan.n_planned
     return {
         "variant": variant.name,
-        "leg_pitch_extra_deg": float(variant.leg_pitch_extra_deg),
-        "shin_thickness_delta_m": float(variant.shin_thickness_delta_m),
-        "finger_torque_nm": float(variant.finger_torque_nm),
-        "thumb_torque_nm": float(variant.thumb_torque_resolved_nm),
-        "friction": float(variant.friction),
-        "joint_torque_scale": float(variant.joint_torque_scale),
-        "torso_payload_kg": float(variant.torso_payload_kg),
+        **parameter_values(variant),
         "incline_deg": float(ladder.incline_deg),
         "rung_spacing_m": float(ladder.rung_spacing_m),
         "seed": int(seed),

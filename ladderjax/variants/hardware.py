@@ -5,17 +5,50 @@ changes limits, sizes, positions, force ranges or friction but never the model's
 any set of variants compiles to models of one tree structure that stack into one batched
 ``mjx.Model`` (see :mod:`ladderjax.variants.stack`). How each field is applied to the MjSpec is
 in :mod:`ladderjax.variants.apply`.
+
+This class is the one schema of a variant: its fields' metadata (:func:`parameter`) carry each
+parameter's allowed range and the results-table column's doc, so the config loader, the results
+table (:data:`VARIANT_PARAMETERS`, :func:`parameter_values`) and the validation below all follow
+from it. A new hardware field is one :func:`parameter` here plus its MjSpec edit in ``apply``.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import re
 from dataclasses import dataclass
+from typing import Any, NamedTuple
 
 from ladderjax.errors import SpecError, field_error
 
 _NAME_RE = re.compile(r"^[A-Za-z0-9_.+-]{1,64}$")
+
+
+class VariantParameter(NamedTuple):
+    """One numeric parameter of a variant (a field of :class:`HardwareVariant`).
+
+    Attributes:
+        name: The field's (and the results column's) name.
+        lo: Smallest allowed value; ``hi`` the largest.
+        doc: The results column's meaning, with units.
+        optional: ``None`` is allowed (resolved by :func:`parameter_values`).
+    """
+
+    name: str
+    lo: float
+    hi: float
+    doc: str
+    optional: bool = False
+
+
+def parameter(default: float, lo: float, hi: float, doc: str, *, optional: bool = False) -> Any:
+    """A numeric field of :class:`HardwareVariant`: its default, range [lo, hi] and column doc.
+
+    ``optional``: the field may also be ``None`` (its resolution is the field's own rule).
+    """
+    meta = {"range": (lo, hi), "doc": doc, "optional": optional}
+    return dataclasses.field(default=default, metadata=meta)
 
 
 def _finite_in(name: str, value: object, lo: float, hi: float) -> None:
@@ -53,27 +86,51 @@ class HardwareVariant:
     """
 
     name: str = "stock"
-    leg_pitch_extra_deg: float = 0.0
-    shin_thickness_delta_m: float = 0.0
-    finger_torque_nm: float = 0.8
-    thumb_torque_nm: float | None = 1.6
-    friction: float = 0.4
-    joint_torque_scale: float = 1.0
-    torso_payload_kg: float = 0.0
+    leg_pitch_extra_deg: float = parameter(
+        0.0, -30.0, 30.0, "variant: hip/knee/ankle pitch range widened, deg"
+    )
+    shin_thickness_delta_m: float = parameter(
+        0.0, -0.03, 0.03, "variant: shin front surface moved, m"
+    )
+    finger_torque_nm: float = parameter(0.8, 0.0, 100.0, "variant: finger motor torque limit, N m")
+    thumb_torque_nm: float | None = parameter(
+        1.6, 0.0, 100.0, "variant: thumb motor torque limit, N m", optional=True
+    )
+    friction: float = parameter(0.4, 0.0, 10.0, "variant: friction of the robot's contact surfaces")
+    joint_torque_scale: float = parameter(
+        1.0, 0.05, 20.0, "variant: factor on every body joint's torque limit"
+    )
+    torso_payload_kg: float = parameter(0.0, 0.0, 50.0, "variant: extra mass at the torso, kg")
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not _NAME_RE.match(self.name):
             raise field_error(SpecError, "name", self.name, "1-64 characters of [A-Za-z0-9_.+-]")
-        _finite_in("leg_pitch_extra_deg", self.leg_pitch_extra_deg, -30.0, 30.0)
-        _finite_in("shin_thickness_delta_m", self.shin_thickness_delta_m, -0.03, 0.03)
-        _finite_in("finger_torque_nm", self.finger_torque_nm, 0.0, 100.0)
-        if self.thumb_torque_nm is not None:
-            _finite_in("thumb_torque_nm", self.thumb_torque_nm, 0.0, 100.0)
-        _finite_in("friction", self.friction, 0.0, 10.0)
-        _finite_in("joint_torque_scale", self.joint_torque_scale, 0.05, 20.0)
-        _finite_in("torso_payload_kg", self.torso_payload_kg, 0.0, 50.0)
+        for p in VARIANT_PARAMETERS:
+            value = getattr(self, p.name)
+            if not (p.optional and value is None):
+                _finite_in(p.name, value, p.lo, p.hi)
 
     @property
     def thumb_torque_resolved_nm(self) -> float:
         """The thumb's torque limit with the ``None`` default resolved."""
         return self.finger_torque_nm if self.thumb_torque_nm is None else self.thumb_torque_nm
+
+
+VARIANT_PARAMETERS: tuple[VariantParameter, ...] = tuple(
+    VariantParameter(
+        f.name,
+        f.metadata["range"][0],
+        f.metadata["range"][1],
+        f.metadata["doc"],
+        f.metadata["optional"],
+    )
+    for f in dataclasses.fields(HardwareVariant)
+    if "range" in f.metadata
+)
+
+
+def parameter_values(variant: HardwareVariant) -> dict[str, float]:
+    """Every parameter of ``variant`` as a float, by name (the thumb's ``None`` resolved)."""
+    values = {p.name: getattr(variant, p.name) for p in VARIANT_PARAMETERS}
+    values["thumb_torque_nm"] = variant.thumb_torque_resolved_nm
+    return {k: float(v) for k, v in values.items()}
