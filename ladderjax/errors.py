@@ -39,7 +39,14 @@ def field_error(
         where: Optional location prefix, e.g. ``"configs/hardware.yaml: variants[2]"``.
 
     Returns:
-        An instance of ``cls`` (raise it).
+        An instance of ``cls`` (raise it), with ``field``, ``value`` and ``allowed`` attributes.
     """
+    err = cls(field_message(field, value, allowed, where))
+    err.field, err.value, err.allowed = field, value, allowed  # type: ignore[attr-defined]
+    return err
+
+
+def field_message(field: str, value: Any, allowed: str, where: str = "") -> str:
+    """The one-line message of :func:`field_error` (for error classes that build their own)."""
     prefix = f"{where}: " if where else ""
-    return cls(f"{prefix}{field} = {value!r} is not allowed; expected {allowed}")
+    return f"{prefix}{field} = {value!r} is not allowed; expected {allowed}"

@@ -24,6 +24,7 @@ from typing import Literal, NamedTuple
 import mujoco
 import numpy as np
 
+from ladderjax.errors import SpecError, field_error
 from ladderjax.ladder.geometry import RungPoints, rung_points
 from ladderjax.ladder.spec import LadderSpec
 from ladderjax.robot.feet import sole_geometry
@@ -148,7 +149,7 @@ def _rung(
 ) -> tuple[RungPoints, int]:
     """The ladder's rung points and the geom id of rung ``rung`` (checked to exist)."""
     if not 0 <= rung < ladder.n_rungs:
-        raise ValueError(f"rung = {rung} is outside 0..{ladder.n_rungs - 1}")
+        raise field_error(SpecError, "rung", rung, f"a rung of the ladder, 0..{ladder.n_rungs - 1}")
     return rung_points(ladder), int(model.geom(f"{prefix}_rung{rung}").id)
 
 
@@ -228,7 +229,7 @@ def foot_on_rung(
     (``toward_mid = 0``), or ``toward_mid`` of the way from the ball to the mid-foot (1: the
     mid-foot), which moves the foot over the rung toward the toes."""
     if not 0.0 <= toward_mid <= 1.0:
-        raise ValueError(f"toward_mid = {toward_mid} is outside 0..1 (ball .. mid-foot)")
+        raise field_error(SpecError, "toward_mid", toward_mid, "0..1 (ball .. mid-foot)")
     pts, geom = _rung(model, ladder, rung, prefix)
     body, ball_local, rot = _site_local(model, foot_site(side, "ball"))
     _, mid_local, _ = _site_local(model, foot_site(side, "mid"))

@@ -33,6 +33,7 @@ from jax import lax
 from jax.sharding import Mesh
 from mujoco import mjx
 
+from ladderjax.errors import ModelError
 from ladderjax.physics.schedule import Schedule, interpolate, pad_schedule
 from ladderjax.physics.settings import PhysicsSettings
 from ladderjax.physics.trajectory import Trajectory, n_steps
@@ -190,7 +191,7 @@ def rollout_mjx(
     del threads
     n_lanes = len(models)
     if not (len(schedules) == len(qpos0) == n_lanes) or n_lanes == 0:
-        raise ValueError(
+        raise ModelError(
             f"models, schedules, qpos0 have lengths {n_lanes}, {len(schedules)}, "
             f"{len(qpos0)}; expected one of each per rollout (and at least one)"
         )
@@ -211,7 +212,7 @@ def rollout_mjx(
         lane_model[i] = j
     dt = float(unique[0].opt.timestep)
     if any(float(m.opt.timestep) != dt for m in unique):
-        raise ValueError("models have different time steps; expected one time step per batch")
+        raise ModelError("models have different time steps; expected one time step per batch")
     stacked = stack_models(unique)
     n_knots = max(s.t_knot_s.shape[0] for s in schedules)
     padded = [pad_schedule(s, n_knots) for s in schedules]

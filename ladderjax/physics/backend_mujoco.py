@@ -20,6 +20,7 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 
+from ladderjax.errors import ModelError
 from ladderjax.physics.schedule import Schedule, interpolate
 from ladderjax.physics.settings import PhysicsSettings
 from ladderjax.physics.trajectory import Trajectory, n_steps, step_controls
@@ -63,13 +64,13 @@ def rollout_mujoco(
     """
     b = len(models)
     if not (len(schedules) == len(qpos0) == b) or b == 0:
-        raise ValueError(
+        raise ModelError(
             f"models, schedules, qpos0 have lengths {b}, {len(schedules)}, {len(qpos0)}; "
             "expected one of each per rollout (and at least one)"
         )
     dt = float(models[0].opt.timestep)
     if any(float(m.opt.timestep) != dt for m in models):
-        raise ValueError("models have different time steps; expected one time step per batch")
+        raise ModelError("models have different time steps; expected one time step per batch")
     m0 = models[0]
     qs, vs = _state_slices(m0)
     total = max(n_steps(m, s, settings) for m, s in zip(models, schedules, strict=True))

@@ -27,6 +27,7 @@ from typing import Any, NamedTuple
 import mujoco
 import numpy as np
 
+from ladderjax.errors import ModelError
 from ladderjax.feasibility.holds import LIMBS
 from ladderjax.physics.settings import PhysicsSettings
 from ladderjax.planner.plan import Plan
@@ -246,7 +247,7 @@ def pad_schedule(schedule: Schedule, n_knots: int) -> Schedule:
     k = schedule.t_knot_s.shape[0]
     extra = n_knots - k
     if extra < 0:
-        raise ValueError(f"n_knots = {n_knots} is less than the schedule's {k} knots")
+        raise ModelError(f"n_knots = {n_knots} is less than the schedule's {k} knots")
 
     def pad(a: np.ndarray) -> np.ndarray:
         return np.concatenate([a, np.repeat(a[-1:], extra, axis=0)])

@@ -11,6 +11,7 @@ from typing import NamedTuple
 import mujoco
 import numpy as np
 
+from ladderjax.errors import ModelError
 from ladderjax.physics.schedule import Schedule, interpolate
 from ladderjax.physics.settings import PhysicsSettings
 
@@ -60,5 +61,5 @@ def initial_qpos(plan_qpos0: np.ndarray, model: mujoco.MjModel) -> np.ndarray:
     """The plan's first configuration as the rollout's initial positions (checked shape)."""
     q0 = np.asarray(plan_qpos0, dtype=float)
     if q0.shape != (model.nq,):
-        raise ValueError(f"plan qpos[0] has shape {q0.shape}; the model expects ({model.nq},)")
+        raise ModelError(f"plan qpos[0] has shape {q0.shape}; the model expects ({model.nq},)")
     return q0

@@ -14,6 +14,7 @@ from typing import Literal
 import mujoco
 import numpy as np
 
+from ladderjax.errors import SpecError, field_error
 from ladderjax.feasibility.holds import (
     Hold,
     Limb,
@@ -67,7 +68,7 @@ def to_hold(
     side = limb_side(limb)
     if spec.kind == "ground":
         if limb.endswith("hand"):
-            raise ValueError(f"{limb} cannot hold the ground")
+            raise field_error(SpecError, f"{limb} hold", "ground", "a rung (hands hold rungs)")
         return foot_on_ground(model, side, spec.x_m, spec.y_m, spec.yaw_rad, mu)
     if limb.endswith("hand"):
         return hand_on_rung(model, ladder, side, spec.rung, spec.y_m, mu)

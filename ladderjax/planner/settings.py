@@ -18,7 +18,7 @@ from functools import cached_property
 import mujoco
 import numpy as np
 
-from ladderjax.errors import ConfigError
+from ladderjax.errors import ConfigError, field_message
 from ladderjax.feasibility.holds import Limb
 from ladderjax.ladder.spec import LadderSpec
 from ladderjax.planner.budget import DEFAULT_ATTEMPTS
@@ -33,7 +33,7 @@ class SettingError(ConfigError):
     which, so a command can name its own flag for it."""
 
     def __init__(self, field: str, value: object, allowed: str) -> None:
-        super().__init__(f"{field} = {value!r} is not allowed; expected {allowed}")
+        super().__init__(field_message(field, value, allowed))
         self.field, self.value, self.allowed = field, value, allowed
 
 

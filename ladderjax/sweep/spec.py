@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 from typing import Any, NamedTuple
 
 from ladderjax.config import load_grid, load_hardware, variants_by_name
-from ladderjax.errors import ConfigError, field_error
+from ladderjax.errors import ConfigError, SpecError, field_error
 from ladderjax.ladder.spec import LadderSpec
 from ladderjax.planner.primitives import sequence
 from ladderjax.planner.run import Mode, check_reachable
@@ -93,7 +93,7 @@ class SweepSpec:
         for ladder in self.ladders:
             try:
                 check_reachable(ladder, steps)
-            except ValueError as e:
+            except SpecError as e:
                 raise ConfigError(f"ladder {ladder.label}: {e}") from None
 
     @property

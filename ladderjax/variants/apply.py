@@ -13,6 +13,7 @@ import math
 import mujoco
 import numpy as np
 
+from ladderjax.errors import SpecError, field_error
 from ladderjax.robot.names import (
     BODY_JOINTS,
     FINGER_ACTUATORS,
@@ -34,7 +35,9 @@ def _widen_leg_pitch(spec: mujoco.MjSpec, extra_deg: float) -> None:
         joint = spec.joint(name)
         lo, hi = float(joint.range[0]) - extra, float(joint.range[1]) + extra
         if lo >= hi:
-            raise ValueError(f"leg_pitch_extra_deg = {extra_deg} leaves no range for {name}")
+            raise field_error(
+                SpecError, "leg_pitch_extra_deg", extra_deg, f"a value that leaves {name} a range"
+            )
         joint.range = [lo, hi]
         spec.actuator(name).ctrlrange = [lo, hi]
 
@@ -48,7 +51,12 @@ def _thin_shins(spec: mujoco.MjSpec, delta_m: float) -> None:
         size[0] += delta_m / 2
         pos[0] += delta_m / 2
         if size[0] <= 0.005:
-            raise ValueError(f"shin_thickness_delta_m = {delta_m} leaves {name} too thin")
+            raise field_error(
+                SpecError,
+                "shin_thickness_delta_m",
+                delta_m,
+                f"a value that leaves {name} over 1 cm thick",
+            )
         geom.size = size
         geom.pos = pos
 
@@ -86,7 +94,7 @@ def apply_variant(spec: mujoco.MjSpec, variant: HardwareVariant) -> mujoco.MjSpe
         ``spec``, edited.
 
     Raises:
-        ValueError: If an edit would make a limit empty or a geom degenerate (the variant's own
+        SpecError: If an edit would make a limit empty or a geom degenerate (the variant's own
             validation keeps its fields in range, so this means an unusual build).
     """
     if variant.leg_pitch_extra_deg:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
+from ladderjax.errors import SpecError, field_error
 from ladderjax.planner.primitives.base import Layout, Primitive, layout
 from ladderjax.planner.primitives.move_lfoot import MOVE_LFOOT
 from ladderjax.planner.primitives.move_lhand import MOVE_LHAND
@@ -29,7 +30,7 @@ def sequence(rungs: int) -> tuple[Step, ...]:
     """Mount (primitives 1-3), then ``rungs`` climbing cycles (4-7 each): all 7 primitives
     for ``rungs = 1``, one more rung per extra cycle."""
     if rungs < 0:
-        raise ValueError(f"rungs = {rungs} must be >= 0")
+        raise field_error(SpecError, "rungs", rungs, ">= 0")
     return (
         *(Step(p, 0) for p in MOUNT),
         *(Step(p, c) for c in range(rungs) for p in CLIMB),
