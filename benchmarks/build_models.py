@@ -15,8 +15,8 @@ from pathlib import Path
 import jax
 from mujoco import mjx
 
-from ladderjax.batch_models import compile_grid
 from ladderjax.config import load_grid, load_hardware
+from ladderjax.models.grid import compile_grid
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -27,7 +27,7 @@ from ladderjax.feasibility.holds import standing_stance
 from ladderjax.feasibility.kinematics import kinematics
 from ladderjax.feasibility.pairs import pair_distances
 from ladderjax.ladder.spec import LadderSpec
-from ladderjax.scene import scene_spec
+from ladderjax.models.scene import scene_spec
 
 
 def _time(fn, args, repeats: int) -> tuple[float, float, object]:

@@ -19,10 +19,10 @@ import numpy as np
 
 from ladderjax.config.grid import load_grid
 from ladderjax.config.hardware import load_hardware
+from ladderjax.models.scene import scene_spec
 from ladderjax.planner import seed_setup as run
 from ladderjax.planner.primitives import sequence
 from ladderjax.planner.sagittal import Search
-from ladderjax.scene import scene_spec
 from ladderjax.variants.apply import apply_variant
 
 

@@ -13,8 +13,6 @@ from typing import TYPE_CHECKING as _TYPE_CHECKING
 with _contextlib.redirect_stdout(_io.StringIO()):
     import mujoco.mjx as _mjx  # noqa: F401
 
-from .batch_models import GridModels as GridModels
-from .batch_models import compile_grid as compile_grid
 from .config.grid import LadderGrid as LadderGrid
 from .config.grid import load_grid as load_grid
 from .config.hardware import HardwareConfig as HardwareConfig
@@ -23,8 +21,6 @@ from .errors import ConfigError as ConfigError
 from .errors import LadderjaxError as LadderjaxError
 from .errors import ModelError as ModelError
 from .errors import SpecError as SpecError
-from .export import ExportSet as ExportSet
-from .export import export_models as export_models
 from .feasibility.check import CheckSettings as CheckSettings
 from .feasibility.check import Feasibility as Feasibility
 from .feasibility.check import batched_check as batched_check
@@ -43,6 +39,12 @@ from .ladder.mesh import ladder_mesh as ladder_mesh
 from .ladder.spec import LadderSpec as LadderSpec
 from .ladder.spec import RungSection as RungSection
 from .ladder.spec import StringerSection as StringerSection
+from .models.export import ExportSet as ExportSet
+from .models.export import export_models as export_models
+from .models.grid import GridModels as GridModels
+from .models.grid import compile_grid as compile_grid
+from .models.scene import robot_spec as robot_spec
+from .models.scene import scene_spec as scene_spec
 from .planner.plan import Plan as Plan
 from .planner.plan import load_plan as load_plan
 from .planner.plan import save_plan as save_plan
@@ -51,8 +53,6 @@ from .planner.run import plan_all as plan_all
 from .planner.settings import PlannerSettings as PlannerSettings
 from .robot.hubo import RobotBuild as RobotBuild
 from .robot.hubo import build_hubo_spec as build_hubo_spec
-from .scene import robot_spec as robot_spec
-from .scene import scene_spec as scene_spec
 from .variants.apply import apply_variant as apply_variant
 from .variants.hardware import HardwareVariant as HardwareVariant
 from .variants.stack import StackedModel as StackedModel

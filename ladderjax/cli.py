@@ -53,8 +53,8 @@ def _progress(done: int, total: int) -> None:
 
 def _cmd_summary(args: argparse.Namespace) -> int:
     from ladderjax.config import load_grid, load_hardware
-    from ladderjax.export import export_models
-    from ladderjax.model_summary import format_summary, run_summary
+    from ladderjax.models.describe import format_summary, run_summary
+    from ladderjax.models.export import export_models
     from ladderjax.provenance import write_resolved
 
     t0 = time.perf_counter()
@@ -82,7 +82,7 @@ def _cmd_summary(args: argparse.Namespace) -> int:
 
 
 def _cmd_export(args: argparse.Namespace) -> int:
-    from ladderjax.export import ExportSet, export_models
+    from ladderjax.models.export import ExportSet, export_models
 
     paths = export_models(args.out, ExportSet(meshes=args.meshes))
     for p in paths:

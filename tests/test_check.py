@@ -21,7 +21,7 @@ from ladderjax.feasibility.holds import (
     standing_stance,
 )
 from ladderjax.ladder.spec import LadderSpec
-from ladderjax.scene import scene_spec
+from ladderjax.models.scene import scene_spec
 from ladderjax.variants.hardware import HardwareVariant
 from ladderjax.variants.stack import stack_models
 

@@ -30,9 +30,9 @@ from ladderjax.feasibility.check import make_context
 from ladderjax.feasibility.distance import BOX
 from ladderjax.feasibility.pairs import GeomPairs
 from ladderjax.ladder.spec import LadderSpec
+from ladderjax.models.scene import scene_spec
 from ladderjax.planner import clearance as clr
 from ladderjax.planner.ik import integrate, make_ik_context
-from ladderjax.scene import scene_spec
 
 LADDER = LadderSpec(incline_deg=75.0, rung_spacing_m=0.25)
 ENV_MARGIN_M, SELF_MARGIN_M = 0.05, 0.02

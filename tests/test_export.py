@@ -8,7 +8,7 @@ import mujoco
 import pytest
 from mujoco import mjx
 
-from ladderjax.export import export_models, model_xmls
+from ladderjax.models.export import export_models, model_xmls
 
 MJCF_DIR = Path(__file__).resolve().parents[1] / "models" / "mjcf"
 
@@ -35,7 +35,7 @@ def test_files_load_in_mujoco_and_mjx(xmls: dict[str, str]) -> None:
 
 
 def test_export_writes_meshes(tmp_path: Path) -> None:
-    from ladderjax.export import ExportSet
+    from ladderjax.models.export import ExportSet
 
     paths = export_models(tmp_path, ExportSet(scene_inclines_deg=(75.0,), meshes=True))
     names = sorted(p.name for p in paths)

@@ -10,8 +10,8 @@ import pytest
 
 from ladderjax.feasibility.kinematics import kinematics, point_jacobian
 from ladderjax.ladder.spec import LadderSpec
+from ladderjax.models.scene import scene_spec
 from ladderjax.robot.names import foot_site, hand_site
-from ladderjax.scene import scene_spec
 from ladderjax.variants.hardware import HardwareVariant
 from ladderjax.variants.stack import stack_models
 

@@ -33,8 +33,8 @@ from ladderjax.feasibility.pairs import (
     world_geoms,
 )
 from ladderjax.ladder.spec import LadderSpec
+from ladderjax.models.scene import FLOOR_GEOM, scene_spec
 from ladderjax.robot.names import SHIN_GEOMS, WRIST_BODY
-from ladderjax.scene import FLOOR_GEOM, scene_spec
 from ladderjax.variants.hardware import HardwareVariant
 from ladderjax.variants.stack import stack_models
 

@@ -26,6 +26,7 @@ from ladderjax.feasibility.contact import check_contacts
 from ladderjax.feasibility.holds import Limb, foot_on_rung, hand_on_rung, make_stance
 from ladderjax.feasibility.kinematics import kinematics
 from ladderjax.ladder.spec import LadderSpec
+from ladderjax.models.scene import scene_spec
 from ladderjax.planner.descent import plan_problem
 from ladderjax.planner.holdspec import free_stance
 from ladderjax.planner.ik import IKWeights, integrate, make_ik_context, solve_ik, stance_residual
@@ -33,7 +34,6 @@ from ladderjax.planner.plan import load_plan, save_plan
 from ladderjax.planner.protocol import empty_response
 from ladderjax.planner.run import build_setup, plan_all
 from ladderjax.planner.settings import PlannerSettings
-from ladderjax.scene import scene_spec
 from ladderjax.variants.hardware import HardwareVariant
 
 LADDER = LadderSpec(incline_deg=75.0, rung_spacing_m=0.25)

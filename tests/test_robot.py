@@ -25,10 +25,10 @@ from mujoco import mjx
 
 import ladderjax
 from ladderjax.ladder import LadderSpec
-from ladderjax.model_summary import head_top_ref_m
+from ladderjax.models.describe import head_top_ref_m
+from ladderjax.models.scene import scene_spec
 from ladderjax.robot.hubo import RobotBuild, build_hubo_spec
 from ladderjax.robot.root import ROOT_POS, ROOT_QPOS, ROOT_QUAT, blend_quat
-from ladderjax.scene import scene_spec
 from ladderjax.variants.apply import apply_variant
 from ladderjax.variants.hardware import HardwareVariant
 

@@ -11,11 +11,11 @@ import pytest
 from ladderjax.feasibility.pairs import subtree_bodies
 from ladderjax.ladder.geometry import rung_points
 from ladderjax.ladder.spec import LadderSpec
+from ladderjax.models.scene import scene_spec
 from ladderjax.planner import seed_setup as run
 from ladderjax.planner.holdspec import HoldSpec
 from ladderjax.planner.sagittal import Search
 from ladderjax.robot.names import ROOT_BODY
-from ladderjax.scene import scene_spec
 from ladderjax.variants.apply import apply_variant
 from ladderjax.variants.hardware import HardwareVariant
 

@@ -10,7 +10,7 @@ import pytest
 from ladderjax.ladder.spec import LadderSpec
 from ladderjax.planner import run, seed_cache
 from ladderjax.planner.run import build_setup
-from ladderjax.planner.seed_setup import leg_geometry
+from ladderjax.planner.seed_setup import SeedSet, leg_geometry
 from ladderjax.planner.settings import PlannerSettings
 from ladderjax.variants.hardware import HardwareVariant
 
@@ -65,7 +65,7 @@ def test_fingerprint_follows_the_seed_code_only(tmp_path, monkeypatch) -> None:
 def test_the_real_seed_code_is_followed() -> None:
     names = {p.relative_to(seed_cache.PACKAGE_DIR).as_posix() for p in seed_cache.seed_sources()}
     assert {"planner/seed_setup.py", "planner/seeds.py", "planner/sagittal.py"} <= names
-    assert {"robot/hubo.py", "ladder/build.py", "scene.py"} <= names
+    assert {"robot/hubo.py", "ladder/build.py", "models/scene.py"} <= names
     assert not names & {"planner/ik.py", "planner/descent.py", "planner/engine.py", "cli.py"}
 
 
@@ -106,7 +106,13 @@ class _FakeSeeds:
             raise RuntimeError("killed")
         self.jobs.append(job)
         ladder, legs, rungs = job
-        return ({"ladder": ladder.incline_deg}, (legs,), [rungs], f"q {ladder.label} {legs}")
+        return SeedSet(
+            {"ladder": ladder.incline_deg},  # type: ignore[arg-type]
+            (legs,),  # type: ignore[arg-type]
+            [rungs],  # type: ignore[arg-type]
+            f"q {ladder.label} {legs}",  # type: ignore[arg-type]
+            (f"note {ladder.label} {legs}",),
+        )
 
 
 def _setup(folder, variants=(STOCK, LEGS, FINGERS)):
@@ -127,11 +133,17 @@ def test_setups_compute_only_what_the_cache_lacks(tmp_path, monkeypatch) -> None
     assert len(rest.jobs) == 1 and len(list(tmp_path.glob("*.pkl"))) == 4
     for p in setup.problems:
         assert p.q_start == f"q {p.ladder.label} {leg_geometry(p.variant)}"
+    # Each computed set's infeasible-seed notes went to the cache's log once, as it was kept
+    # (the killed setup's 3 too); sets taken from the cache add nothing.
+    logged = (tmp_path / seed_cache.LOG_NAME).read_text().splitlines()
+    expected = {f"note {p.ladder.label} {leg_geometry(p.variant)}" for p in setup.problems}
+    assert len(logged) == 4 and {line.split(" ", 1)[1] for line in logged} == expected
 
     none = _FakeSeeds(fail_at=0)
     monkeypatch.setattr(run, "seed_job", none)
     again = _setup(tmp_path)
     assert [p.q_start for p in again.problems] == [p.q_start for p in setup.problems]
+    assert len((tmp_path / seed_cache.LOG_NAME).read_text().splitlines()) == 4
 
     # A new leg geometry computes its own seed sets only; no cache computes every one.
     knees = HardwareVariant(name="knees", shin_thickness_delta_m=-0.015)

@@ -5,8 +5,6 @@ passes a clean one, and every infeasible seed is logged."""
 
 from __future__ import annotations
 
-import logging
-
 import mujoco
 import numpy as np
 import pytest
@@ -14,26 +12,16 @@ import pytest
 from ladderjax.feasibility.pairs import subtree_bodies
 from ladderjax.ladder.geometry import rung_points
 from ladderjax.ladder.spec import LadderSpec
-from ladderjax.planner import seeds as seeds_module
+from ladderjax.models.scene import scene_spec
 from ladderjax.planner.primitives import sequence
 from ladderjax.planner.seed_setup import stance_sequence, start_holds, start_qpos
 from ladderjax.planner.seeds import primitive_seeds, seed_quality
-from ladderjax.scene import scene_spec
 
 LADDER = LadderSpec(incline_deg=80.0, rung_spacing_m=0.25)
 PLACE_L_FOOT = 1  # index of placeLFoot in sequence(1)
 HAND_TOL_M = 0.010
 PENETRATION_TOL_M = 0.001
 DISTMAX_M = 0.01
-
-
-class _Records(logging.Handler):
-    def __init__(self) -> None:
-        super().__init__(logging.WARNING)
-        self.records: list[logging.LogRecord] = []
-
-    def emit(self, record: logging.LogRecord) -> None:
-        self.records.append(record)
 
 
 @pytest.fixture(scope="module")
@@ -43,14 +31,9 @@ def setup():
     q_stand = start_qpos(model, LADDER)
     start = start_holds(model, q_stand)
     holds = stance_sequence(LADDER, steps, start)
-    handler = _Records()
-    logger = logging.getLogger(seeds_module.__name__)
-    logger.addHandler(handler)
-    try:
-        seeds = primitive_seeds(model, LADDER, steps, holds, q_stand)
-    finally:
-        logger.removeHandler(handler)
-    return model, steps, holds, seeds, q_stand, start, handler.records
+    notes: list[str] = []
+    seeds = primitive_seeds(model, LADDER, steps, holds, q_stand, notes=notes)
+    return model, steps, holds, seeds, q_stand, start, notes
 
 
 def _geoms_of(model: mujoco.MjModel, root_body: str) -> list[int]:
@@ -129,8 +112,8 @@ def test_seed_quality_passes_the_standing_pose(setup) -> None:
     assert quality.feasible()
 
 
-def test_infeasible_seeds_are_logged(setup) -> None:
-    model, steps, holds, seeds, *_, records = setup
+def test_infeasible_seeds_are_noted(setup) -> None:
+    model, steps, holds, seeds, *_, notes = setup
     bad = {
         step.primitive.name
         for step, stance, q in zip(steps, holds, seeds[:, 0], strict=True)
@@ -139,9 +122,8 @@ def test_infeasible_seeds_are_logged(setup) -> None:
     logged = {
         step.primitive.name
         for step in steps
-        if any(f"seed of {step.primitive.name} " in r.getMessage() for r in records)
+        if any(n.startswith(f"seed of {step.primitive.name} ") for n in notes)
     }
     assert logged == bad
-    for record in records:
-        assert record.levelno == logging.WARNING
-        assert "incline 80.0 deg" in record.getMessage()
+    for note in notes:
+        assert f" on {LADDER.label} is infeasible: hold error " in note

@@ -12,8 +12,8 @@ from mujoco import mjx
 
 from ladderjax.errors import ModelError
 from ladderjax.ladder.spec import LadderSpec
+from ladderjax.models.scene import robot_spec, scene_spec
 from ladderjax.robot.hubo import RobotBuild
-from ladderjax.scene import robot_spec, scene_spec
 from ladderjax.variants.hardware import HardwareVariant
 from ladderjax.variants.stack import host_model, stack_models
 

@@ -145,9 +145,9 @@ def test_sweep_rows_plans_recheck_feasible(small_sweep: Path) -> None:
     import numpy as np
     from mujoco import mjx
 
-    from ladderjax.batch_models import compile_grid
     from ladderjax.feasibility.check import batched_check, make_context
     from ladderjax.feasibility.holds import Stance
+    from ladderjax.models.grid import compile_grid
     from ladderjax.physics.model import ladder_from_dict, variant_from_dict
 
     table = read_results(small_sweep / "results.parquet")

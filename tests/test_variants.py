@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from ladderjax.errors import LadderjaxError, SpecError
+from ladderjax.models.scene import robot_spec
 from ladderjax.robot.facts import facts
 from ladderjax.robot.names import (
     BODY_JOINTS,
@@ -17,7 +18,6 @@ from ladderjax.robot.names import (
     ROOT_BODY,
     SHIN_GEOMS,
 )
-from ladderjax.scene import robot_spec
 from ladderjax.variants.hardware import HardwareVariant
 
 STOCK = HardwareVariant()

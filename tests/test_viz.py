@@ -14,10 +14,10 @@ from rerun.chunk import RrdReader
 from ladderjax.errors import SpecError
 from ladderjax.feasibility.holds import LIMBS, stack_stances, standing_stance
 from ladderjax.ladder.spec import LadderSpec
+from ladderjax.models.scene import scene_spec
 from ladderjax.physics import PhysicsSettings, Rollout, rollout_plans
 from ladderjax.planner.plan import Plan, PrimitiveStatus, load_plan
 from ladderjax.robot.names import HAND_BODY, ROOT_BODY
-from ladderjax.scene import scene_spec
 from ladderjax.viz import (
     FORCE_SCALE_M_PER_N,
     frame_indices,

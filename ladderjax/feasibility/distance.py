@@ -17,7 +17,7 @@ Accuracy, per pair (both branches exact up to float rounding, ~1e-15 m in float6
   ``dist(S) - r`` also inside.
 * sphere-box: point-box signed distance minus the radius, exact on both sides.
 * capsule-box: separated, the segment-box distance is the minimum of a convex piecewise
-  quadratic in the segment parameter, found in closed form (:func:`segment_box_closest`);
+  quadratic in the segment parameter, found in closed form (``_segment_box_closest``);
   overlapping, the segment's penetration depth is a separating-axis test over the 6 face
   normals of the box-minus-segment polytope (3 box faces, 3 box edges x segment), exact; minus
   the radius.
@@ -170,11 +170,6 @@ def _point_segment_sq(p: Vec, a: Vec, b: Vec) -> jax.Array:
     return _dot(e, e)
 
 
-def point_segment_distance(p: jax.Array, a: jax.Array, b: jax.Array) -> jax.Array:
-    """Distance () from point ``p`` (3,) to the segment ``a``-``b`` (3,)."""
-    return _safe_sqrt(_point_segment_sq(_vec(p), _vec(a), _vec(b)))
-
-
 def _segment_segment_sq(a1: Vec, b1: Vec, a2: Vec, b2: Vec) -> jax.Array:
     d1, d2, r = _sub(b1, a1), _sub(b2, a2), _sub(a1, a2)
     aa, ee, bb = _dot(d1, d1), _dot(d2, d2), _dot(d1, d2)
@@ -198,23 +193,20 @@ def _segment_segment_sq(a1: Vec, b1: Vec, a2: Vec, b2: Vec) -> jax.Array:
     )
 
 
-def segment_segment_distance(
-    a1: jax.Array, b1: jax.Array, a2: jax.Array, b2: jax.Array
-) -> jax.Array:
-    """Distance () between segments ``a1``-``b1`` and ``a2``-``b2`` (each end (3,)).
-
-    The minimum over the four endpoint-segment distances and, when both line parameters of the
-    infinite lines' closest points fall inside the segments, that interior pair. Parallel
-    segments have an endpoint among their closest points, so no special case is needed.
-    """
-    return _safe_sqrt(_segment_segment_sq(_vec(a1), _vec(b1), _vec(a2), _vec(b2)))
-
-
 # ----------------------------------------------------------------------------------------------
 # Segment and box (box frame: the box is |x_i| <= half_i).
 
 
 def _segment_box_closest(a: Vec, b: Vec, half: Vec) -> jax.Array:
+    """Parameter ``t`` () in [0, 1] of a point of the segment ``a + t (b - a)`` closest to the
+    box ``|x_i| <= half_i`` (box frame).
+
+    The squared distance ``g(t)`` is convex, continuously differentiable and quadratic between
+    the (at most 6) parameters where a coordinate crosses a face plane. With ``L`` the largest
+    of those parameters and 0, 1 where ``g' <= 0`` and ``U`` the smallest where ``g' >= 0``, no
+    crossing lies strictly between them, so the minimiser is the stationary point of the one
+    quadratic on ``[L, U]`` (clipped to it): exact, no sorting, no iteration.
+    """
     d = _sub(b, a)
     knots = [jnp.zeros_like(a[0]), jnp.ones_like(a[0])]
     for i in range(3):
@@ -241,19 +233,6 @@ def _segment_box_closest(a: Vec, b: Vec, half: Vec) -> jax.Array:
     return jnp.clip(t_star, lo, hi)
 
 
-def segment_box_closest(a: jax.Array, b: jax.Array, half: jax.Array) -> jax.Array:
-    """Parameter ``t`` () in [0, 1] of a point of the segment ``a + t (b - a)`` closest to the
-    box ``|x_i| <= half_i`` (box frame).
-
-    The squared distance ``g(t)`` is convex, continuously differentiable and quadratic between
-    the (at most 6) parameters where a coordinate crosses a face plane. With ``L`` the largest
-    of those parameters and 0, 1 where ``g' <= 0`` and ``U`` the smallest where ``g' >= 0``, no
-    crossing lies strictly between them, so the minimiser is the stationary point of the one
-    quadratic on ``[L, U]`` (clipped to it): exact, no sorting, no iteration.
-    """
-    return _segment_box_closest(_vec(a), _vec(b), _vec(half))
-
-
 def _segment_box_gap_sq(a: Vec, b: Vec, half: Vec, t: jax.Array) -> jax.Array:
     """Squared distance () from the point ``a + t (b - a)`` to the box."""
     g = [_excess(a[i] + t * (b[i] - a[i]), half[i]) for i in range(3)]
@@ -263,16 +242,6 @@ def _segment_box_gap_sq(a: Vec, b: Vec, half: Vec, t: jax.Array) -> jax.Array:
 def _segment_box_sq(a: Vec, b: Vec, half: Vec, a_s: Vec, b_s: Vec, half_s: Vec) -> jax.Array:
     """Squared segment-box distance: searched on the stopped ``*_s``, evaluated on the rest."""
     return _segment_box_gap_sq(a, b, half, _segment_box_closest(a_s, b_s, half_s))
-
-
-def segment_box_distance(a: jax.Array, b: jax.Array, half: jax.Array) -> jax.Array:
-    """Exact distance () from the segment ``a``-``b`` (3,) to the box ``|x_i| <= half_i``.
-
-    Zero when the segment touches or crosses the box (then see :func:`segment_box_sat`).
-    """
-    vecs = (_vec(a), _vec(b), _vec(half))
-    stopped = tuple(_vec(x) for x in _stopped(a, b, half))
-    return _safe_sqrt(_segment_box_sq(*vecs, *stopped))
 
 
 def _segment_box_axes(d: Vec) -> list[Vec]:
@@ -303,18 +272,6 @@ def _segment_box_sat(a: Vec, b: Vec, half: Vec, a_s: Vec, b_s: Vec, half_s: Vec)
     cross = _segment_box_sep(_select(weights[3:], _segment_box_axes(_sub(b, a))), a, b, half)
     in_cross = weights[3] + weights[4] + weights[5]
     return face_part + jnp.where(in_cross > 0.0, cross, 0.0)
-
-
-def segment_box_sat(a: jax.Array, b: jax.Array, half: jax.Array) -> jax.Array:
-    """Largest separation () of the segment ``a``-``b`` and the box over the 6 candidate axes.
-
-    Negative when they overlap: then minus the segment's exact penetration depth (the axes are
-    the face normals of the box-minus-segment polytope). When separated it is only a lower bound
-    of the distance (use :func:`segment_box_distance`).
-    """
-    vecs = (_vec(a), _vec(b), _vec(half))
-    stopped = tuple(_vec(x) for x in _stopped(a, b, half))
-    return _segment_box_sat(*vecs, *stopped)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -637,29 +594,3 @@ def pair_function(type1: int, type2: int) -> PairFn:
         tuple(names.get(t, t) for t in key),
         "two of mjGEOM_PLANE, mjGEOM_SPHERE, mjGEOM_CAPSULE, mjGEOM_BOX (not plane-plane)",
     )
-
-
-def geom_distance(
-    type1: int, size1: jax.Array, pos1: jax.Array, mat1: jax.Array,
-    type2: int, size2: jax.Array, pos2: jax.Array, mat2: jax.Array,
-) -> jax.Array:  # fmt: skip
-    """Signed distance () between two geoms.
-
-    Args:
-        type1: ``mujoco.mjtGeom`` value of geom 1, a static Python int: each type pair traces
-            to its own function.
-        size1: (3,) MuJoCo size of geom 1.
-        pos1: (3,) world position of geom 1.
-        mat1: (3, 3) world orientation of geom 1 (columns: local axes).
-        type2: Type of geom 2.
-        size2: (3,) size of geom 2.
-        pos2: (3,) position of geom 2.
-        mat2: (3, 3) orientation of geom 2.
-
-    Returns:
-        Distance when apart (> 0), minus the penetration depth when overlapping (< 0).
-
-    Raises:
-        ModelError: Unsupported type pair.
-    """
-    return pair_function(type1, type2)(size1, pos1, mat1, size2, pos2, mat2)

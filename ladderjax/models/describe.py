@@ -19,7 +19,7 @@ import mujoco
 import numpy as np
 from mujoco import mjx
 
-from ladderjax.batch_models import compile_grid
+from ladderjax.models.grid import compile_grid
 from ladderjax.config.grid import LadderGrid
 from ladderjax.config.hardware import HardwareConfig
 from ladderjax.robot.hubo import RobotBuild

@@ -12,7 +12,7 @@ from pathlib import Path
 from ladderjax.ladder.mesh import export_ladder_mesh
 from ladderjax.ladder.spec import LadderSpec
 from ladderjax.robot.hubo import RobotBuild
-from ladderjax.scene import robot_spec, scene_spec
+from ladderjax.models.scene import robot_spec, scene_spec
 
 DEFAULT_SCENE_INCLINES_DEG = (70.0, 80.0, 90.0)
 

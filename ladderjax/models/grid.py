@@ -15,7 +15,7 @@ import mujoco
 
 from ladderjax.ladder.spec import LadderSpec
 from ladderjax.robot.hubo import RobotBuild
-from ladderjax.scene import scene_spec
+from ladderjax.models.scene import scene_spec
 from ladderjax.variants.hardware import HardwareVariant
 from ladderjax.variants.stack import StackedModel, stack_models
 

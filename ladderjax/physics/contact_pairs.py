@@ -19,6 +19,7 @@ import mujoco
 
 from ladderjax.feasibility.pairs import subtree_bodies
 from ladderjax.ladder.build import LadderNames
+from ladderjax.models.scene import FLOOR_GEOM
 from ladderjax.robot.names import (
     FOOT_BODY,
     N_LEG_BANDS,
@@ -27,7 +28,6 @@ from ladderjax.robot.names import (
     THIGH_BODY,
     WRIST_BODY,
 )
-from ladderjax.scene import FLOOR_GEOM
 
 # The thigh's two lowest bands (the knee) and the ankle bodies' housings touch rungs when
 # climbing.

@@ -28,11 +28,11 @@ from typing import Any
 import mujoco
 
 from ladderjax.ladder.spec import LadderSpec, RungSection, StringerSection
+from ladderjax.models.scene import scene_spec
 from ladderjax.physics.contact_pairs import use_pairs
 from ladderjax.physics.settings import PhysicsSettings
 from ladderjax.robot.hubo import RobotBuild
 from ladderjax.robot.names import FINGER_ACTUATORS, SIDES
-from ladderjax.scene import scene_spec
 from ladderjax.variants.hardware import HardwareVariant
 
 

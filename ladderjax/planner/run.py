@@ -15,9 +15,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Literal
 
-from ladderjax.batch_models import compile_grid
+from ladderjax.errors import SpecError
 from ladderjax.feasibility.check import CheckSettings, make_context
 from ladderjax.ladder.spec import LadderSpec
+from ladderjax.models.grid import compile_grid
 from ladderjax.planner import seed_cache
 from ladderjax.planner.descent import plan_problem
 from ladderjax.planner.drivers import run_batched, run_sequential
@@ -26,10 +27,7 @@ from ladderjax.planner.holdspec import free_stance
 from ladderjax.planner.ik import make_ik_context
 from ladderjax.planner.plan import Plan
 from ladderjax.planner.primitives import Step, layout, sequence
-from ladderjax.planner.seed_setup import (
-    leg_geometry,
-    seed_job,
-)
+from ladderjax.planner.seed_setup import SeedSet, leg_geometry, seed_job
 from ladderjax.planner.settings import PlannerSettings, Problem
 from ladderjax.planner.stages import request, start_stance
 from ladderjax.variants.hardware import HardwareVariant
@@ -39,12 +37,12 @@ Mode = Literal["batched", "sequential"]
 
 
 def check_reachable(ladder: LadderSpec, steps: Sequence[Step]) -> None:
-    """Raise ``ValueError`` if a step's seed hold is beyond the ladder's top rung."""
+    """Raise :class:`SpecError` if a step's seed hold is beyond the ladder's top rung."""
     lay = layout(ladder)
     for step in steps:
         for limb, spec in step.primitive.target(lay, step.cycle).items():
             if spec.kind == "rung" and spec.rung >= ladder.n_rungs:
-                raise ValueError(
+                raise SpecError(
                     f"rungs: {step.primitive.name} (cycle {step.cycle}) needs rung {spec.rung} "
                     f"for {limb}, the ladder has {ladder.n_rungs}; climb fewer rungs"
                 )
@@ -62,6 +60,36 @@ class Setup:
     engine: Engine
     build_s: float
     seeds_s: float
+
+
+def _keep(folder: Path | None, key: str, entry: SeedSet) -> None:
+    """Cache a computed seed set and log its infeasible seeds in the cache's log."""
+    seed_cache.store(folder, key, entry)
+    seed_cache.append_log(folder, entry.infeasible)
+
+
+def _report_infeasible(
+    results: Sequence[SeedSet | None], computed: Sequence[int], folder: Path | None, seconds: float
+) -> None:
+    """One log line on the setup's seed sets and their seeds that are themselves infeasible
+    (the planner's IK starts from them and repairs or rejects them)."""
+    sets = [r for r in results if r is not None]
+    n_seeds = sum(len(r.seeds) for r in sets)
+    notes = [n for r in sets for n in r.infeasible]
+    where = None if folder is None else folder / seed_cache.LOG_NAME
+    listed = f"; each listed in {where}" if where is not None and notes else ""
+    log.info(
+        "seeds: %d seed set(s), %d computed in %.0f s; %d of %d seeds are themselves "
+        "infeasible (the planner's IK repairs or rejects them)%s",
+        len(sets),
+        len(computed),
+        seconds,
+        len(notes),
+        n_seeds,
+        listed,
+    )
+    for note in notes[:3] if where is None else []:
+        log.info("  %s", note)
 
 
 def build_setup(
@@ -98,7 +126,7 @@ def build_setup(
     jobs = [(ladders[li], legs, settings.rungs) for li, legs in keys]
     folder = seed_cache.default_dir() if cache_dir == "default" else cache_dir
     entries = [seed_cache.entry_key(*job) for job in jobs]
-    results: list[tuple | None] = [seed_cache.load(folder, e) for e in entries]
+    results: list[SeedSet | None] = [seed_cache.load(folder, e) for e in entries]
     todo = [i for i, r in enumerate(results) if r is None]
     if folder is not None:
         log.info("seeds: %d of %d from the cache in %s", len(jobs) - len(todo), len(jobs), folder)
@@ -111,12 +139,13 @@ def build_setup(
             futures = {pool.submit(seed_job, jobs[i]): i for i in todo}
             for future in as_completed(futures):
                 i = futures[future]
-                results[i] = future.result()
-                seed_cache.store(folder, entries[i], results[i])
+                results[i] = entry = future.result()
+                _keep(folder, entries[i], entry)
     else:
         for i in todo:
-            results[i] = seed_job(jobs[i])
-            seed_cache.store(folder, entries[i], results[i])
+            results[i] = entry = seed_job(jobs[i])
+            _keep(folder, entries[i], entry)
+    _report_infeasible(results, todo, folder, time.perf_counter() - t1)
     cache = dict(zip(keys, results, strict=True))
     problems = []
     for v, variant in enumerate(variants):
@@ -124,10 +153,17 @@ def build_setup(
             lane = v * len(ladders) + li
             entry = cache[(li, leg_geometry(variant))]
             assert entry is not None  # every job was loaded or computed above
-            start, holds, seeds, q_stand = entry
             problems.append(
                 Problem(
-                    ladder, variant, lane, grid.models[lane], steps, holds, start, seeds, q_stand
+                    ladder,
+                    variant,
+                    lane,
+                    grid.models[lane],
+                    steps,
+                    entry.holds,
+                    entry.start,
+                    entry.seeds,
+                    entry.q_stand,
                 )
             )
     seeds_s = time.perf_counter() - t1

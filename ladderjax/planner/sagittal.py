@@ -27,6 +27,7 @@ from ladderjax.ladder.geometry import rung_points
 from ladderjax.ladder.spec import LadderSpec
 from ladderjax.planner.holdspec import HoldSpec
 from ladderjax.robot.names import ROOT_BODY, foot_site
+from ladderjax.robot.root import ROOT_POS, ROOT_QUAT
 
 # Our choices: the search grid (torso pitch about +y, hip centre x and z) and the reach from the
 # shoulder pitch axis to the hand's push point (the arm is 0.424 m from the shoulder to the palm
@@ -79,7 +80,7 @@ class Search:
         centre = (hips["L"] + hips["R"]) / 2
         self.thigh_m = float(np.linalg.norm(hip - knee))
         self.shin_m = float(np.linalg.norm(knee - ankle))
-        self.root0 = np.array(q_stand[:3])
+        self.root0 = np.array(q_stand[ROOT_POS])
         self.hip_from_root = centre - self.root0
         # Hip roll axis points, and the hip pitch points from them (the pelvis roll turns the
         # first, the hip roll that undoes it leaves the second as in the pitched pelvis).
@@ -159,7 +160,7 @@ class Search:
         rot = _rot(pitch, roll)
         quat = np.zeros(4)
         mujoco.mju_mat2Quat(quat, rot.ravel())
-        q[3:7] = quat
+        q[ROOT_QUAT] = quat
         off = rot @ self.hip_from_root
         q[0] = hip[0] - off[0]
         q[1] = self.root0[1] + self.hip_from_root[1] - off[1]  # the hip centre keeps its y

@@ -30,6 +30,8 @@ import logging
 import os
 import pickle
 import tempfile
+import time
+from collections.abc import Sequence
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 from typing import Any
@@ -41,7 +43,7 @@ log = logging.getLogger(__name__)
 ENV_VAR = "LADDERJAX_SEED_CACHE"
 PACKAGE_DIR = Path(__file__).resolve().parent.parent
 # Bump to invalidate every entry without a code change (e.g. a new entry layout).
-FORMAT = 2
+FORMAT = 3  # 3: entries are seed_setup.SeedSet (with the infeasible seeds' notes)
 # The modules (relative to the package) whose import closure computes a seed set.
 SEED_ROOTS = ("planner/seed_setup.py",)
 
@@ -132,6 +134,27 @@ def load(folder: Path | None, key: str) -> Any | None:
     except Exception as e:  # a truncated or foreign file: recompute it
         log.warning("seed cache: ignoring unreadable %s (%s)", path, e)
         return None
+
+
+LOG_NAME = "infeasible_seeds.log"
+
+
+def append_log(folder: Path | None, lines: Sequence[str]) -> Path | None:
+    """Append ``lines`` (with a UTC time stamp) to the cache's log of seeds that are themselves
+    infeasible; the log's path, or ``None`` (no cache, or one that cannot be written)."""
+    if folder is None:
+        return None
+    path = folder / LOG_NAME
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        if lines:
+            stamp = time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())
+            with path.open("a", encoding="utf-8") as f:
+                f.writelines(f"{stamp} {line}\n" for line in lines)
+    except OSError as e:
+        log.warning("seed cache: could not write to %s (%s)", path, e)
+        return None
+    return path
 
 
 def store(folder: Path | None, key: str, value: Any) -> None:

@@ -10,7 +10,8 @@ the cached seeds.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
+from typing import NamedTuple
 
 import mujoco
 import numpy as np
@@ -19,12 +20,12 @@ from ladderjax.feasibility.holds import Limb, sole_poses
 from ladderjax.feasibility.pairs import subtree_bodies
 from ladderjax.ladder.geometry import rung_points
 from ladderjax.ladder.spec import LadderSpec
+from ladderjax.models.scene import scene_spec
 from ladderjax.planner.holdspec import HoldSpec
 from ladderjax.planner.primitives import Step, layout, sequence
 from ladderjax.planner.seeds import primitive_seeds
 from ladderjax.robot.keyframe import standing_qpos
 from ladderjax.robot.names import Side
-from ladderjax.scene import scene_spec
 from ladderjax.variants.apply import apply_variant
 from ladderjax.variants.hardware import HardwareVariant
 
@@ -113,9 +114,33 @@ def leg_geometry(variant: HardwareVariant) -> LegGeometry:
     return (variant.leg_pitch_extra_deg, variant.shin_thickness_delta_m)
 
 
-def seed_job(job: tuple[LadderSpec, LegGeometry, int]) -> tuple:
-    """Start, stance sequence, seeds and standing configuration of one ladder for robots of
-    one leg geometry (a process pool's unit of work)."""
+class SeedSet(NamedTuple):
+    """One ladder's seeds for robots of one leg geometry (a seed cache entry).
+
+    Attributes:
+        start: The feet's start holds.
+        holds: Every step's destination stance (each limb's hold).
+        seeds: (steps, alternatives, nq) mink seeds of the destination stances.
+        q_stand: (nq,) the start pose.
+        infeasible: One line per seed that is itself infeasible
+            (:func:`ladderjax.planner.seeds.infeasible_note`).
+    """
+
+    start: Mapping[Limb, HoldSpec]
+    holds: tuple[Mapping[Limb, HoldSpec], ...]
+    seeds: np.ndarray
+    q_stand: np.ndarray
+    infeasible: tuple[str, ...]
+
+
+def legs_label(legs: LegGeometry) -> str:
+    """``legs``, as the infeasible-seed notes name it."""
+    return f"legs (pitch {legs[0]:+g} deg, shin {legs[1] * 100:+g} cm)"
+
+
+def seed_job(job: tuple[LadderSpec, LegGeometry, int]) -> SeedSet:
+    """The seed set of one ladder for robots of one leg geometry (a process pool's unit of
+    work)."""
     ladder, (pitch_deg, shin_m), rungs = job
     spec = scene_spec(ladder).spec
     if (pitch_deg, shin_m) != (0.0, 0.0):
@@ -128,5 +153,7 @@ def seed_job(job: tuple[LadderSpec, LegGeometry, int]) -> tuple:
     q_stand = start_qpos(model, ladder)
     start = start_holds(model, q_stand)
     holds = stance_sequence(ladder, steps, start)
-    seeds = primitive_seeds(model, ladder, steps, holds, q_stand)
-    return start, holds, seeds, q_stand
+    notes: list[str] = []
+    seeds = primitive_seeds(model, ladder, steps, holds, q_stand, notes=notes)
+    label = legs_label((pitch_deg, shin_m))
+    return SeedSet(start, holds, seeds, q_stand, tuple(f"{label}: {n}" for n in notes))

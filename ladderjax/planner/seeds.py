@@ -56,6 +56,7 @@ from ladderjax.robot.names import (
     foot_site,
     hand_site,
 )
+from ladderjax.robot.root import ROOT_POS, ROOT_QPOS, ROOT_QUAT, blend_quat
 
 log = logging.getLogger(__name__)
 
@@ -322,24 +323,18 @@ def seed_quality(
     return _Probe(model).quality(ladder, stance, q)
 
 
-def _report(
+def infeasible_note(
     ladder: LadderSpec, step: Step, quality: SeedQuality, hold_tol_m: float = HOLD_TOL_M
-) -> None:
-    """Log a seed that is itself infeasible (WARNING)."""
+) -> str | None:
+    """One line on a seed that is itself infeasible (``None`` for a feasible one)."""
     if quality.feasible(hold_tol_m):
-        return
-    log.warning(
-        "seed of %s (cycle %d) on ladder incline %.1f deg, rung spacing %.3f m is infeasible: "
-        "hold error %.1f mm, ladder penetration %.1f mm, self penetration %.1f mm "
-        "(worst pair %s / %s)",
-        step.primitive.name,
-        step.cycle,
-        ladder.incline_deg,
-        ladder.rung_spacing_m,
-        quality.hold_error_m * 1e3,
-        quality.env_penetration_m * 1e3,
-        quality.self_penetration_m * 1e3,
-        *quality.worst_pair,
+        return None
+    first, second = quality.worst_pair
+    return (
+        f"seed of {step.primitive.name} (cycle {step.cycle}) on {ladder.label} is infeasible: "
+        f"hold error {quality.hold_error_m * 1e3:.1f} mm, ladder penetration "
+        f"{quality.env_penetration_m * 1e3:.1f} mm, self penetration "
+        f"{quality.self_penetration_m * 1e3:.1f} mm (worst pair {first or '-'} / {second or '-'})"
     )
 
 
@@ -491,10 +486,8 @@ def _body_at(q_from: np.ndarray, q_to: np.ndarray, body_adr: np.ndarray, t: floa
     """``q_from`` with its root and ``body_adr`` joints a fraction ``t`` of the way to
     ``q_to``'s (the root orientation by normalized linear interpolation)."""
     out = np.array(q_from)
-    out[:3] = (1.0 - t) * q_from[:3] + t * q_to[:3]
-    a, b = q_from[3:7], q_to[3:7]
-    quat = (1.0 - t) * a + t * (b if np.dot(a, b) >= 0.0 else -b)
-    out[3:7] = quat / np.linalg.norm(quat)
+    out[ROOT_POS] = (1.0 - t) * q_from[ROOT_POS] + t * q_to[ROOT_POS]
+    out[ROOT_QUAT] = blend_quat(q_from[ROOT_QUAT], q_to[ROOT_QUAT], t)
     out[body_adr] = (1.0 - t) * q_from[body_adr] + t * q_to[body_adr]
     return out
 
@@ -696,6 +689,7 @@ def primitive_seeds(
     holds: Sequence[Mapping[Limb, HoldSpec]],
     q_start: np.ndarray,
     n_steps: int = MINK_STEPS,
+    notes: list[str] | None = None,
 ) -> np.ndarray:
     """Seed configuration of every step's destination stance.
 
@@ -705,7 +699,8 @@ def primitive_seeds(
     IK closes the pose's few millimetres at the feet), under a collision limit that keeps the
     arms and hands off the stringers, the other rungs and the body, from a few starts of the
     arms (more where none is clean), keeping the best by hand error, then penetration. Every
-    seed is measured (:func:`seed_quality`) and logged as a WARNING if it is itself infeasible.
+    seed is measured (:func:`seed_quality`); one that is itself infeasible is noted
+    (:func:`infeasible_note`: appended to ``notes`` and logged at DEBUG).
 
     Args:
         model: The scene (this robot variant + this ladder).
@@ -714,6 +709,7 @@ def primitive_seeds(
         holds: For each step, every limb's hold at its destination stance.
         q_start: The standing configuration the chain starts from.
         n_steps: mink steps per seed.
+        notes: Where the notes on infeasible seeds go (``None``: logged only).
 
     Returns:
         (len(steps), SEED_ALTERNATIVES, nq) seeds: per step the best measured seed first, then
@@ -743,7 +739,7 @@ def primitive_seeds(
             pose = search.search(stance)
             q_prev = q
             q = np.array(q)
-            q[:7] = pose.qpos[:7]
+            q[ROOT_QPOS] = pose.qpos[ROOT_QPOS]
             q[body_adr] = pose.qpos[body_adr]
             # The arms carried along from the previous seed, from their previous joint values,
             # the standing arms, and perturbations of the latter two.
@@ -769,7 +765,11 @@ def primitive_seeds(
             whole = chain.run(q, step, stance, [({}, 2 * POLISH_STEPS)], False, q, full)
             q = min((best, polished, whole), key=lambda x: _score(probe.quality(ladder, stance, x)))
             alternative = best
-        _report(ladder, step, probe.quality(ladder, stance, q))
+        note = infeasible_note(ladder, step, probe.quality(ladder, stance, q))
+        if note is not None:
+            log.debug("%s", note)
+            if notes is not None:
+                notes.append(note)
         seeds.append(np.stack([q, alternative]))
         prev = stance
     return np.stack(seeds)

@@ -41,13 +41,6 @@ class Box(NamedTuple):
     half_m: np.ndarray  # (3,)
 
 
-def mirror_y(v: Any) -> np.ndarray:
-    """Mirror a vector of the right side to the left side (y -> -y)."""
-    out = np.array(v, dtype=float)
-    out[..., 1] = -out[..., 1]
-    return out
-
-
 def aabb_box(aabb: dict[str, Any], left: bool) -> Box:
     """Box of an AABB entry ``{min: [..], max: [..]}`` of the facts file, mirrored if ``left``.
 

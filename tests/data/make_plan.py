@@ -32,13 +32,13 @@ from mujoco import mjx
 from ladderjax.feasibility.check import make_context
 from ladderjax.feasibility.holds import Limb, stack_stances
 from ladderjax.ladder.spec import LadderSpec
+from ladderjax.models.scene import scene_spec
 from ladderjax.planner.holdspec import HoldSpec, free_stance, stance_of, to_hold
 from ladderjax.planner.ik import IKWeights, ik_step, make_ik_context
 from ladderjax.planner.plan import Plan, PrimitiveStatus, load_plan, save_plan, stance_refs_of
 from ladderjax.planner.run import build_setup, plan_all
 from ladderjax.planner.settings import PlannerSettings
 from ladderjax.robot.names import foot_site
-from ladderjax.scene import scene_spec
 from ladderjax.variants.hardware import HardwareVariant
 
 HERE = Path(__file__).parent
