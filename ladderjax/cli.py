@@ -17,7 +17,6 @@ Every command checks its flags and files first: a bad one is one line naming it 
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 import time
 from collections.abc import Sequence
@@ -29,6 +28,7 @@ from ladderjax.planner.budget import DEFAULT_ATTEMPTS
 
 if TYPE_CHECKING:
     from ladderjax.planner.settings import PlannerSettings
+    from ladderjax.sweep import SweepResult, SweepStart
 
 DEFAULT_VARIANTS = Path("configs/hardware.yaml")
 DEFAULT_LADDERS = Path("sweeps/default.yaml")
@@ -39,7 +39,6 @@ SWEEP_TIME_LIMIT_S = None  # no wall-clock cutoff: --max-attempts is the budget
 SWEEP_MAX_ATTEMPTS = 2
 SWEEP_BATCH = 32
 PLAN_BATCH = 64
-JAX_CACHE_DIR = Path.home() / ".cache" / "ladderjax" / "jax"
 
 
 def _progress(done: int, total: int) -> None:
@@ -249,33 +248,6 @@ def _cmd_report(args: argparse.Namespace) -> int:
     return 0
 
 
-def _cpu_count() -> int:
-    """CPU cores this process may use (the default of ``--physics-threads``)."""
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except AttributeError:  # not Linux
-        return os.cpu_count() or 1
-
-
-def _configure_jax(device: str | None) -> None:
-    """float64 (the equilibrium LP), JAX's persistent compilation cache, the device."""
-    import jax
-
-    jax.config.update("jax_enable_x64", True)
-    if jax.config.jax_compilation_cache_dir is None:  # JAX_COMPILATION_CACHE_DIR wins
-        jax.config.update("jax_compilation_cache_dir", str(JAX_CACHE_DIR))
-        jax.config.update("jax_persistent_cache_min_compile_time_secs", 1.0)
-    if device is not None:
-        jax.config.update("jax_platforms", {"cpu": "cpu", "gpu": "cuda"}[device])
-        try:
-            jax.devices()
-        except Exception as e:  # RuntimeError, or an AssertionError when no backend is left
-            reason = " ".join(str(e).split())[:120] or f"no {device} backend"
-            raise field_error(
-                ConfigError, "--device", device, f"a device JAX can use here ({reason})"
-            ) from None
-
-
 def _batch(args: argparse.Namespace, batched_default: int) -> int:
     """``--batch``, or its default: ``batched_default`` in batched mode, 1 in sequential mode
     (which evaluates one sample at a time: a larger batch would only compute padding)."""
@@ -284,10 +256,9 @@ def _batch(args: argparse.Namespace, batched_default: int) -> int:
     return 1 if args.mode == "sequential" else batched_default
 
 
-def _check_flags(args: argparse.Namespace) -> None:
-    _check_at_least(
-        (("--seeds", args.seeds, 1), ("--chunk", args.chunk, 1), ("--batch", args.batch, 1))
-    )
+def _check_validate_flags(args: argparse.Namespace) -> None:
+    """``--seeds`` >= 1, and the physics flags only with ``--validate``."""
+    _check_at_least((("--seeds", args.seeds, 1),))
     for flag, value in (
         ("--physics-backend", args.physics_backend),
         ("--physics-threads", args.physics_threads),
@@ -295,104 +266,19 @@ def _check_flags(args: argparse.Namespace) -> None:
     ):
         if value is not None and not args.validate:
             raise field_error(ConfigError, flag, value, "it only with --validate")
-    if args.physics_threads is not None and args.physics_threads < 1:
-        raise field_error(ConfigError, "--physics-threads", args.physics_threads, "an integer >= 1")
-    for flag, value in (
-        ("--address", args.address),
-        ("--task-cpus", args.task_cpus),
-        ("--task-gpus", args.task_gpus),
-    ):
-        if value is not None and args.backend != "ray":
-            raise field_error(ConfigError, flag, value, "it only with --backend ray")
-    for flag, value in (("--task-cpus", args.task_cpus), ("--task-gpus", args.task_gpus)):
-        if value is not None and not value >= 0:
-            raise field_error(ConfigError, flag, value, "a number >= 0")
 
 
-def _cmd_sweep(args: argparse.Namespace) -> int:
-    from ladderjax.sweep.devices import parse_devices, select_devices
-
-    args.batch = _batch(args, SWEEP_BATCH)
-    _check_flags(args)
-    settings = _planner_settings(args)
-    devices_choice = parse_devices(args.devices)
-    _configure_jax(args.device)
-    from ladderjax.physics import PhysicsSettings
-    from ladderjax.report.table import N_MOUNT, column, has_physics, read_results
-    from ladderjax.sweep import PAPER_VARIANTS, ProgressBar, SweepPhysics, load_sweep, run_sweep
-
-    variants_file = DEFAULT_VARIANTS if args.variants is None else args.variants
-    names = args.variant
-    if names is None and args.variants is None:
-        names = list(PAPER_VARIANTS)
-    physics = None
-    threads = 1
-    execution = {
-        "chunk": args.chunk,
-        "batch": args.batch,
-        "device": args.device,
-        "backend": args.backend,
-        "devices": devices_choice,
-    }
-    devices = None
-    if args.backend == "local":
-        devices = select_devices(devices_choice)
-        execution["devices"] = len(devices)
-    else:
-        from ladderjax.sweep.ray_backend import import_ray
-
-        import_ray()  # a missing Ray is one line, before anything is loaded
-        execution["address"] = args.address
-    if args.validate:
-        rollout = PhysicsSettings(torque_feedforward=args.physics_feedforward)
-        physics = SweepPhysics(rollout, args.physics_backend or "mujoco")
-        threads = args.physics_threads or _cpu_count()
-        execution["physics_threads"] = threads
-    spec = load_sweep(
-        variants_file,
-        args.ladders,
-        names,
-        range(args.seeds),
-        settings,
-        mode=args.mode,
-        physics=physics,
-    )
-    record = {"variants_file": variants_file, "ladders_file": args.ladders, "execution": execution}
-    where = (
-        f"{len(devices)} {devices[0].platform} device(s)"
-        if devices is not None
-        else f"Ray ({args.address or 'local instance'})"
-    )
+def _print_start(start: SweepStart) -> None:
+    spec = start.spec
     print(
         f"sweep: {len(spec.variants)} variants x {len(spec.ladders)} ladders x "
-        f"{len(spec.seeds)} seeds = {spec.n_problems} problems on {where} -> {args.out}"
+        f"{len(spec.seeds)} seeds = {spec.n_problems} problems on {start.where} -> {start.out}"
     )
-    bar = ProgressBar()
-    common = {
-        "chunk_size": args.chunk,
-        "batch": args.batch,
-        "resume": args.resume,
-        "record": record,
-        "progress": bar,
-        "physics_threads": threads,
-    }
-    try:
-        if devices is not None:
-            result = run_sweep(spec, args.out, devices=devices, **common)
-        else:
-            from ladderjax.sweep.ray_backend import run_sweep_ray
 
-            result = run_sweep_ray(
-                spec,
-                args.out,
-                devices=devices_choice,
-                address=args.address,
-                task_cpus=1.0 if args.task_cpus is None else args.task_cpus,
-                task_gpus=args.task_gpus,
-                **common,
-            )
-    finally:
-        bar.close()
+
+def _print_sweep(result: SweepResult) -> None:
+    from ladderjax.report.table import N_MOUNT, column, has_physics, read_results
+
     table = read_results(result.results_parquet)
     n_full = int(column(table, "fully_solved").to_numpy().sum())
     n_mounted = int(column(table, "mounted").to_numpy().sum())
@@ -408,8 +294,61 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
             f"{int(completed.sum())} of {int(column(table, 'n_planned').to_numpy().sum())} "
             f"planned; {int((completed >= N_MOUNT).sum())} mounted in physics"
         )
-    print(f"wrote {result.results_parquet}, {result.results_csv}, plans in {args.out}/plans/")
+    print(f"wrote {result.results_parquet}, {result.results_csv}, plans in {result.out}/plans/")
     print(f"done in {result.wall_s:.1f} s")
+
+
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from ladderjax.physics import PhysicsSettings
+    from ladderjax.sweep import (
+        PAPER_VARIANTS,
+        Execution,
+        ProgressBar,
+        SweepFiles,
+        SweepPhysics,
+        launch_sweep,
+        load_sweep,
+    )
+    from ladderjax.sweep.devices import parse_devices
+
+    _check_validate_flags(args)
+    execution = Execution(
+        backend=args.backend,
+        chunk=args.chunk,
+        batch=_batch(args, SWEEP_BATCH),
+        platform=args.device,
+        devices=parse_devices(args.devices),
+        physics_threads=args.physics_threads,
+        address=args.address,
+        task_cpus=args.task_cpus,
+        task_gpus=args.task_gpus,
+    )
+    settings = _planner_settings(args)
+    physics = None
+    if args.validate:
+        rollout = PhysicsSettings(torque_feedforward=args.physics_feedforward)
+        physics = SweepPhysics(rollout, args.physics_backend or "mujoco")
+    variants_file = DEFAULT_VARIANTS if args.variants is None else args.variants
+    names = args.variant
+    if names is None and args.variants is None:
+        names = list(PAPER_VARIANTS)
+    spec = load_sweep(
+        variants_file, args.ladders, names, range(args.seeds), settings, args.mode, physics
+    )
+    bar = ProgressBar()
+    try:
+        result = launch_sweep(
+            spec,
+            args.out,
+            execution,
+            resume=args.resume,
+            files=SweepFiles(variants_file, args.ladders),
+            progress=bar,
+            started=_print_start,
+        )
+    finally:
+        bar.close()
+    _print_sweep(result)
     return 0
 
 

@@ -1,13 +1,16 @@
 """``ladderjax sweep``'s planner-mode flag reaches the sweep it runs and its resolved config, and
-sets the batch's default (1 in sequential mode, which evaluates one sample at a time)."""
+sets the batch's default (1 in sequential mode, which evaluates one sample at a time): the grid
+planner of the sweep gets the mode and the batch, and the resolved config records them."""
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import pytest
 
 from ladderjax import cli
+from ladderjax.sweep import RESOLVED_JSON, GridPlanner
 from ladderjax.sweep import spec as sweep_spec
 
 
@@ -26,17 +29,21 @@ def test_mode_flag_reaches_the_sweep(
 ) -> None:
     seen = []
 
-    def fake_run_sweep(spec, out, **kwargs):
-        seen.append((spec, kwargs))
-        raise SystemExit(0)  # stop before planning
+    def fake_plan(self: GridPlanner, problems):
+        seen.append((self.spec, self.batch))
+        raise SystemExit(0)  # stop before planning (the resolved config is written by now)
 
-    monkeypatch.setattr("ladderjax.sweep.run_sweep", fake_run_sweep)
+    monkeypatch.setattr(GridPlanner, "__call__", fake_plan)
+    out = tmp_path / "out"
     with pytest.raises(SystemExit):
-        cli.main(["sweep", *flags, "--out", str(tmp_path / "out"), "--device", "cpu"])
-    ((spec, kwargs),) = seen
-    assert spec.mode == mode and kwargs["batch"] == batch
+        cli.main(["sweep", *flags, "--out", str(out), "--device", "cpu"])
+    ((spec, planner_batch),) = seen
+    assert spec.mode == mode and planner_batch == batch
     assert sweep_spec.sweep_inputs(spec)["mode"] == mode
-    assert kwargs["record"]["execution"]["batch"] == batch
+    config = json.loads((out / RESOLVED_JSON).read_text())["config"]
+    assert config["inputs"]["mode"] == mode
+    assert config["execution"]["batch"] == batch
+    assert config["execution"]["device"] == "cpu" and config["execution"]["backend"] == "local"
 
 
 def test_unknown_mode_is_refused(capsys) -> None:

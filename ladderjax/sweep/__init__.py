@@ -1,22 +1,35 @@
 """Sweeps: plan every (hardware variant, ladder, seed) of a grid into a results table.
 
-``ladderjax sweep`` runs :func:`run_sweep` on a :class:`SweepSpec` from
-:func:`load_sweep` (with ``--validate``, a :class:`SweepPhysics` in it rolls every plan out in
-physics); ``ladderjax report`` reads the table it writes. ``--devices`` shards it over local
-devices (:func:`select_devices`), ``--backend ray`` runs it as Ray tasks (:func:`run_sweep_ray`).
+``ladderjax sweep`` loads a :class:`SweepSpec` (:func:`load_sweep`; with ``--validate``, a
+:class:`SweepPhysics` in it rolls every plan out in physics) and an :class:`Execution`, and
+makes one call, :func:`launch_sweep`: it configures JAX, chooses the devices
+(:func:`select_devices`, ``--devices``) and the executor, records them beside the results and
+runs the one driver (:func:`drive`: todo list, chunks, out of memory, progress, table) on the
+local executor (:func:`run_sweep`) or the Ray one (:func:`run_sweep_ray`, ``--backend ray``).
+``ladderjax report`` reads the table it writes.
 """
 
+from .chunk import ChunkDone as ChunkDone
+from .chunk import OutOfMemory as OutOfMemory
 from .devices import select_devices as select_devices
+from .driver import Executor as Executor
+from .driver import OutOfMemoryError as OutOfMemoryError
+from .driver import SweepResult as SweepResult
+from .driver import drive as drive
+from .execution import Execution as Execution
+from .grid_planner import GridPlanner as GridPlanner
+from .launch import SweepFiles as SweepFiles
+from .launch import SweepStart as SweepStart
+from .launch import launch_sweep as launch_sweep
+from .local import LocalExecutor as LocalExecutor
+from .local import run_sweep as run_sweep
 from .physics import SweepPhysics as SweepPhysics
 from .physics import validate_chunk as validate_chunk
 from .progress import ProgressBar as ProgressBar
 from .progress import SweepProgress as SweepProgress
+from .ray_backend import RayExecutor as RayExecutor
 from .ray_backend import run_sweep_ray as run_sweep_ray
 from .rows import result_row as result_row
-from .runner import GridPlanner as GridPlanner
-from .runner import OutOfMemoryError as OutOfMemoryError
-from .runner import SweepResult as SweepResult
-from .runner import run_sweep as run_sweep
 from .spec import PAPER_VARIANTS as PAPER_VARIANTS
 from .spec import SweepProblem as SweepProblem
 from .spec import SweepSpec as SweepSpec

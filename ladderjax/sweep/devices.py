@@ -38,7 +38,7 @@ DeviceChoice = int | Literal["all"]
 ALL: Literal["all"] = "all"
 
 
-def _cores() -> int:
+def cpu_cores() -> int:
     """CPU cores this process may use (what XLA sizes its intra-op pool by)."""
     try:
         return max(1, len(os.sched_getaffinity(0)))
@@ -56,7 +56,7 @@ def cpu_device_limit(n_host_devices: int, cores: int | None = None) -> int:
     Returns:
         ``max(cores, n_host_devices) - 1`` (the intra-op pool's threads less one), at least 1.
     """
-    threads = max(_cores() if cores is None else cores, n_host_devices)
+    threads = max(cpu_cores() if cores is None else cores, n_host_devices)
     return max(1, threads - 1)
 
 
@@ -114,7 +114,7 @@ def select_devices(choice: DeviceChoice = ALL) -> tuple[Device, ...]:
             "--devices",
             choice,
             f"'all' or an integer in 1..{limit} on the CPU backend ({n} host devices, "
-            f"{max(_cores(), n)} intra-op threads: one must stay free, or jaxlib's batched "
+            f"{max(cpu_cores(), n)} intra-op threads: one must stay free, or jaxlib's batched "
             "LAPACK deadlocks)",
         )
     return devices[:choice]

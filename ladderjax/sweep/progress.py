@@ -1,8 +1,8 @@
-"""Progress of a sweep: what the runner reports after each chunk, and a bar that shows it.
+"""Progress of a sweep: what the driver reports after each chunk, and a bar that shows it.
 
-The runner calls a callback with a :class:`SweepProgress`; :class:`ProgressBar` is such a
-callback for the command line: one redrawn line on a terminal, a plain line per report
-otherwise (logs, CI).
+The driver (:mod:`ladderjax.sweep.driver`) calls a callback with a :class:`SweepProgress`;
+:class:`ProgressBar` is such a callback for the command line: one redrawn line on a terminal, a
+plain line per report otherwise (logs, CI).
 """
 
 from __future__ import annotations

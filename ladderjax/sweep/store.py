@@ -45,7 +45,7 @@ from ladderjax.report.table import (
     write_results,
 )
 from ladderjax.sweep.physics import physics_inputs
-from ladderjax.sweep.spec import first_difference
+from ladderjax.sweep.spec import SweepProblem, SweepSpec, first_difference
 
 RESOLVED_JSON = "resolved_config.json"
 CHUNKS_DIR = "chunks"
@@ -62,6 +62,12 @@ RowKey = tuple[str, float, float, int]
 def row_key(variant: str, ladder: LadderSpec, seed: int) -> RowKey:
     """The table key ``(variant, incline_deg, rung_spacing_m, seed)`` of a problem."""
     return (variant, float(ladder.incline_deg), float(ladder.rung_spacing_m), int(seed))
+
+
+def problem_key(spec: SweepSpec, problem: SweepProblem) -> RowKey:
+    """The table key of one problem of ``spec`` (:func:`row_key` of its variant, ladder, seed)."""
+    variant, ladder = spec.variants[problem.variant_index], spec.ladders[problem.ladder_index]
+    return row_key(variant.name, ladder, problem.seed)
 
 
 def plan_relpath(variant: str, ladder_index: int, ladder: LadderSpec, seed: int) -> str:

@@ -1,0 +1,112 @@
+"""How a sweep runs (not what it plans): backend, chunks, batch, devices, Ray's resources.
+
+An :class:`Execution` is checked once, in ``__post_init__``; the command line, the library's
+:func:`ladderjax.sweep.launch.launch_sweep` and the backends' ``run_sweep`` / ``run_sweep_ray``
+construct it and trust it. None of it is an input of the sweep (a resume may change any of it:
+:func:`ladderjax.sweep.spec.sweep_inputs`), but :func:`execution_record` writes it into the
+resolved config beside the results, so that each run can be reproduced. Errors name the command
+line's flags (``--chunk``, ``--devices``, ...), which the fields mirror.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Literal
+
+from ladderjax.errors import ConfigError, field_error
+from ladderjax.sweep.devices import ALL, DeviceChoice
+from ladderjax.sweep.spec import SweepSpec
+
+Backend = Literal["local", "ray"]
+Platform = Literal["cpu", "gpu"]
+BACKENDS: tuple[Backend, ...] = ("local", "ray")
+PLATFORMS: tuple[Platform, ...] = ("cpu", "gpu")
+MAX_RETRIES = 3
+
+
+def _check_int(flag: str, value: object, lo: int) -> None:
+    if isinstance(value, bool) or not isinstance(value, int) or value < lo:
+        raise field_error(ConfigError, flag, value, f"an integer >= {lo}")
+
+
+@dataclass(frozen=True)
+class Execution:
+    """How a sweep runs.
+
+    Attributes:
+        backend: ``"local"`` (this process) or ``"ray"`` (one Ray task per chunk).
+        chunk: Problems planned together and committed as one file (at the start: out of
+            memory halves it, :mod:`ladderjax.sweep.driver`).
+        batch: Samples per compiled call of the planner's engine.
+        platform: JAX's platform, ``"cpu"`` or ``"gpu"`` (``None``: JAX's default).
+        devices: Local devices each batched call shards over: ``"all"`` or how many (the
+            first ones; with Ray, on each worker).
+        physics_threads: Threads of the MuJoCo C rollout pool of ``--validate`` (``None``: the
+            CPU cores).
+        address: Ray: the cluster's head ``HOST:PORT`` or ``"auto"`` (``None``: ``RAY_ADDRESS``,
+            else a Ray instance on this machine).
+        task_cpus: Ray: CPUs a task reserves (``None``: 1).
+        task_gpus: Ray: GPUs a task reserves (``None``: 1 if the cluster has GPUs, else 0).
+        max_retries: Ray: reruns of a task whose worker died.
+
+    Raises:
+        ConfigError: A value out of range, or a Ray setting with the local backend (one line
+            naming the flag).
+    """
+
+    backend: Backend = "local"
+    chunk: int = 8
+    batch: int = 64
+    platform: Platform | None = None
+    devices: DeviceChoice = ALL
+    physics_threads: int | None = None
+    address: str | None = None
+    task_cpus: float | None = None
+    task_gpus: float | None = None
+    max_retries: int = MAX_RETRIES
+
+    def __post_init__(self) -> None:
+        if self.backend not in BACKENDS:
+            raise field_error(ConfigError, "--backend", self.backend, "'local' or 'ray'")
+        if self.platform is not None and self.platform not in PLATFORMS:
+            raise field_error(ConfigError, "--device", self.platform, "'cpu', 'gpu' or None")
+        _check_int("--chunk", self.chunk, 1)
+        _check_int("--batch", self.batch, 1)
+        if self.devices != ALL:
+            _check_int("--devices", self.devices, 1)
+        if self.physics_threads is not None:
+            _check_int("--physics-threads", self.physics_threads, 1)
+        for flag, value in (
+            ("--address", self.address),
+            ("--task-cpus", self.task_cpus),
+            ("--task-gpus", self.task_gpus),
+        ):
+            if value is not None and self.backend != "ray":
+                raise field_error(ConfigError, flag, value, "it only with --backend ray")
+        for flag, value in (("--task-cpus", self.task_cpus), ("--task-gpus", self.task_gpus)):
+            if value is None:
+                continue
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not value >= 0:
+                raise field_error(ConfigError, flag, value, "a number >= 0")  # NaN too
+        _check_int("max_retries", self.max_retries, 0)
+
+
+def execution_record(execution: Execution, spec: SweepSpec) -> dict[str, Any]:
+    """The ``execution`` entry of the resolved config: chunk, batch, device, backend, devices,
+    Ray's address (``backend="ray"``) and the physics threads (a sweep with ``spec.physics``).
+
+    ``devices`` is as given: the launcher resolves ``"all"`` of the local backend to the count
+    it shards over before recording it (:func:`ladderjax.sweep.launch.launch_sweep`).
+    """
+    record: dict[str, Any] = {
+        "chunk": execution.chunk,
+        "batch": execution.batch,
+        "device": execution.platform,
+        "backend": execution.backend,
+        "devices": execution.devices,
+    }
+    if execution.backend == "ray":
+        record["address"] = execution.address
+    if spec.physics is not None:
+        record["physics_threads"] = execution.physics_threads
+    return record

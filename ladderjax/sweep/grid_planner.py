@@ -1,0 +1,82 @@
+"""Plans chunks of a sweep on one planner setup of its whole (variant x ladder) grid.
+
+:class:`GridPlanner` builds one planner :class:`~ladderjax.planner.run.Setup` for the whole grid,
+on first use, and plans each chunk on the subset of its problems: the planner's engine compiles
+its programs for the models it is built on (they are constants of the compiled programs), so one
+setup per sweep compiles once, and a resumed sweep builds the same setup and finds its programs
+in JAX's persistent compilation cache, whereas a setup per chunk would compile again for every
+chunk. With several ``devices`` its engine shards every batched call over them
+(:mod:`ladderjax.sweep.devices`): planning rows do not depend on the devices (bit for bit).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+import time
+from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING
+
+from ladderjax.errors import ConfigError, LadderjaxError
+from ladderjax.planner.plan import Plan
+from ladderjax.planner.run import Setup, build_setup, plan_all
+from ladderjax.sweep.spec import SweepProblem, SweepSpec
+
+if TYPE_CHECKING:
+    from jaxlib._jax import Device  # jax.Device, as a type
+
+log = logging.getLogger(__name__)
+
+# Plans a chunk's problems (one seed): one plan each, in order.
+PlanChunk = Callable[[Sequence[SweepProblem]], list[Plan]]
+
+
+class GridPlanner:
+    """Plans chunks of a sweep on one setup of its whole (variant x ladder) grid.
+
+    Args:
+        spec: The sweep.
+        batch: Samples per compiled call of the planner's engine.
+        devices: Local devices the engine shards its calls over (``None``: JAX's default
+            device, unsharded).
+    """
+
+    def __init__(
+        self, spec: SweepSpec, batch: int = 64, devices: Sequence[Device] | None = None
+    ) -> None:
+        self.spec = spec
+        self.batch = batch
+        self.devices = None if devices is None else tuple(devices)
+        self._setup: Setup | None = None
+
+    def setup(self) -> Setup:
+        """The grid's setup (built on the first call)."""
+        if self._setup is None:
+            t0 = time.perf_counter()
+            try:
+                self._setup = build_setup(
+                    self.spec.ladders, self.spec.variants, self.spec.settings, batch=self.batch
+                )
+            except ValueError as e:
+                if isinstance(e, LadderjaxError):
+                    raise
+                raise ConfigError(str(e)) from e
+            if self.devices is not None and len(self.devices) > 1:
+                engine = self._setup.engine.on_devices(self.devices)
+                self._setup = dataclasses.replace(self._setup, engine=engine)
+            log.info("built the grid's setup in %.1f s", time.perf_counter() - t0)
+        return self._setup
+
+    def __call__(self, problems: Sequence[SweepProblem]) -> list[Plan]:
+        """Plan ``problems`` (one seed) together; one plan each, in order."""
+        seeds = {p.seed for p in problems}
+        if len(seeds) != 1:
+            raise ValueError(f"a chunk plans one seed, got {sorted(seeds)}")
+        setup = self.setup()
+        n_ladders = len(self.spec.ladders)
+        # build_setup is variant-major: lane v * len(ladders) + l.
+        chosen = tuple(
+            setup.problems[p.variant_index * n_ladders + p.ladder_index] for p in problems
+        )
+        settings = dataclasses.replace(self.spec.settings, seed=problems[0].seed)
+        return plan_all(dataclasses.replace(setup, problems=chosen), settings, mode=self.spec.mode)
