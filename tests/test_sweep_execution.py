@@ -1,0 +1,72 @@
+"""A sweep's execution choices (``ladderjax.sweep.execution``): checked once, recorded beside
+the results. Bad values are one-line errors naming the command line's flag; the record holds
+what the resolved config needs to rerun the sweep the same way."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from sweep_inputs import TINY_SETTINGS, write_inputs
+
+from ladderjax.errors import ConfigError
+from ladderjax.sweep import Execution, SweepPhysics, SweepSpec, load_sweep
+from ladderjax.sweep.execution import execution_record
+
+
+@pytest.fixture(scope="module")
+def inputs(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    return write_inputs(tmp_path_factory.mktemp("inputs"))
+
+
+def tiny_spec(inputs: Path, physics: SweepPhysics | None = None) -> SweepSpec:
+    return load_sweep(
+        inputs / "hw.yaml", inputs / "grid.yaml", None, (0,), TINY_SETTINGS, physics=physics
+    )
+
+
+@pytest.mark.parametrize(
+    ("fields", "words"),
+    [
+        ({"chunk": 0}, "--chunk = 0 is not allowed; expected an integer >= 1"),
+        ({"chunk": True}, "--chunk = True"),
+        ({"batch": 0}, "--batch = 0"),
+        ({"devices": 0}, "--devices = 0"),
+        ({"devices": "some"}, "--devices = 'some'"),
+        ({"physics_threads": 0}, "--physics-threads = 0"),
+        ({"backend": "dask"}, "--backend = 'dask'"),
+        ({"platform": "tpu"}, "--device = 'tpu'"),
+        (
+            {"address": "h:1"},
+            "--address = 'h:1' is not allowed; expected it only with --backend ray",
+        ),
+        ({"task_gpus": 1.0}, "--task-gpus = 1.0 is not allowed; expected it only with --backend"),
+        (
+            {"backend": "ray", "task_cpus": -1.0},
+            "--task-cpus = -1.0 is not allowed; expected a number >= 0",
+        ),
+        ({"backend": "ray", "task_gpus": float("nan")}, "--task-gpus = nan"),
+        ({"backend": "ray", "max_retries": -1}, "max_retries = -1"),
+    ],
+)
+def test_bad_execution_is_one_line_naming_the_flag(fields: dict, words: str) -> None:
+    with pytest.raises(ConfigError) as e:
+        Execution(**fields)
+    assert words in str(e.value) and "\n" not in str(e.value)
+
+
+def test_execution_record(inputs: Path) -> None:
+    plain, validated = tiny_spec(inputs), tiny_spec(inputs, SweepPhysics())
+    local = Execution(chunk=4, batch=16, platform="cpu", devices=2, physics_threads=3)
+    assert execution_record(local, plain) == {
+        "chunk": 4,
+        "batch": 16,
+        "device": "cpu",
+        "backend": "local",
+        "devices": 2,
+    }
+    assert execution_record(local, validated)["physics_threads"] == 3  # only with physics
+    ray = Execution(backend="ray", address="auto", task_cpus=2.0)
+    record = execution_record(ray, plain)
+    assert (record["backend"], record["address"], record["devices"]) == ("ray", "auto", "all")
+    assert "physics_threads" not in record
