@@ -153,10 +153,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     from ladderjax.planner.plan import save_plan
     from ladderjax.planner.run import build_setup, plan_all
 
-    try:
-        setup = build_setup([ladder], variants, settings, batch=_batch(args, PLAN_BATCH))
-    except ValueError as e:
-        raise ConfigError(str(e)) from e
+    setup = build_setup([ladder], variants, settings, batch=_batch(args, PLAN_BATCH))
     (plan,) = plan_all(setup, settings, mode=args.mode)
     npz, js = save_plan(plan, out / "plan")
     print(

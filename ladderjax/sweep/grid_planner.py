@@ -17,7 +17,7 @@ import time
 from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING
 
-from ladderjax.errors import ConfigError, LadderjaxError
+from ladderjax.errors import LadderjaxError
 from ladderjax.planner.plan import Plan
 from ladderjax.planner.run import Setup, build_setup, plan_all
 from ladderjax.sweep.spec import SweepProblem, SweepSpec
@@ -53,14 +53,9 @@ class GridPlanner:
         """The grid's setup (built on the first call)."""
         if self._setup is None:
             t0 = time.perf_counter()
-            try:
-                self._setup = build_setup(
-                    self.spec.ladders, self.spec.variants, self.spec.settings, batch=self.batch
-                )
-            except ValueError as e:
-                if isinstance(e, LadderjaxError):
-                    raise
-                raise ConfigError(str(e)) from e
+            self._setup = build_setup(
+                self.spec.ladders, self.spec.variants, self.spec.settings, batch=self.batch
+            )
             if self.devices is not None and len(self.devices) > 1:
                 engine = self._setup.engine.on_devices(self.devices)
                 self._setup = dataclasses.replace(self._setup, engine=engine)
@@ -71,7 +66,7 @@ class GridPlanner:
         """Plan ``problems`` (one seed) together; one plan each, in order."""
         seeds = {p.seed for p in problems}
         if len(seeds) != 1:
-            raise ValueError(f"a chunk plans one seed, got {sorted(seeds)}")
+            raise LadderjaxError(f"a chunk plans one seed, got {sorted(seeds)}")
         setup = self.setup()
         n_ladders = len(self.spec.ladders)
         # build_setup is variant-major: lane v * len(ladders) + l.
