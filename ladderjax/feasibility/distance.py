@@ -594,3 +594,29 @@ def pair_function(type1: int, type2: int) -> PairFn:
         tuple(names.get(t, t) for t in key),
         "two of mjGEOM_PLANE, mjGEOM_SPHERE, mjGEOM_CAPSULE, mjGEOM_BOX (not plane-plane)",
     )
+
+
+def geom_distance(
+    type1: int, size1: jax.Array, pos1: jax.Array, mat1: jax.Array,
+    type2: int, size2: jax.Array, pos2: jax.Array, mat2: jax.Array,
+) -> jax.Array:  # fmt: skip
+    """Signed distance () between two geoms.
+
+    Args:
+        type1: ``mujoco.mjtGeom`` value of geom 1, a static Python int: each type pair traces
+            to its own function.
+        size1: (3,) MuJoCo size of geom 1.
+        pos1: (3,) world position of geom 1.
+        mat1: (3, 3) world orientation of geom 1 (columns: local axes).
+        type2: Type of geom 2.
+        size2: (3,) size of geom 2.
+        pos2: (3,) position of geom 2.
+        mat2: (3, 3) orientation of geom 2.
+
+    Returns:
+        Distance when apart (> 0), minus the penetration depth when overlapping (< 0).
+
+    Raises:
+        ModelError: Unsupported type pair.
+    """
+    return pair_function(type1, type2)(size1, pos1, mat1, size2, pos2, mat2)
