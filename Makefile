@@ -5,7 +5,7 @@ PYTHON ?= python3
 VENV ?= .venv
 BIN := $(VENV)/bin
 
-.PHONY: run test test-seeds lint export clean
+.PHONY: run test test-seeds bundled-seeds lint export clean
 
 # The default sweep (see README.md, "Sweeps"); --resume continues an interrupted one.
 run: $(VENV)/.installed-run
@@ -16,10 +16,16 @@ test: $(VENV)/.installed-test
 	$(BIN)/pytest -q
 
 # Regenerate the seed sets the suite reads from tests/data/seeds (after an edit of the seed code;
-# tests/conftest.py): the suite runs once writing the entries it uses there.
-test-seeds: $(VENV)/.installed-test
+# tests/conftest.py): the suite runs once writing the entries it uses there. The default sweep's
+# seed sets bundled with the package are renewed first.
+test-seeds: bundled-seeds $(VENV)/.installed-test
 	rm -rf tests/data/seeds
 	LADDERJAX_TEST_SEEDS=update $(BIN)/pytest -q
+
+# The default sweep's seed sets, shipped in the package so that `make run` computes none.
+bundled-seeds: $(VENV)/.installed-run
+	rm -rf ladderjax/data/seeds
+	$(BIN)/ladderjax seeds --cache ladderjax/data/seeds
 
 lint: $(VENV)/.installed-test
 	$(BIN)/ruff check .

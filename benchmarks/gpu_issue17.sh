@@ -18,7 +18,10 @@ LADDERS=${LADDERS:-sweeps/paper_subset.yaml}
 RUN=${RUN:-runs/gpu36}
 # Seed sets computed elsewhere (the same seed code and library versions) may travel in .seeds/.
 if [ -d .seeds ]; then
-    mkdir -p "$HOME/.cache/ladderjax/seeds" && cp -n .seeds/*.pkl "$HOME/.cache/ladderjax/seeds/"
+    mkdir -p "$HOME/.cache/ladderjax/seeds"
+    for f in .seeds/*.pkl; do
+        [ -e "$HOME/.cache/ladderjax/seeds/${f##*/}" ] || cp "$f" "$HOME/.cache/ladderjax/seeds/"
+    done
 fi
 mkdir -p "$OUT"
 lj() { python3 -c 'import sys; from ladderjax.cli import main; sys.exit(main(sys.argv[1:]))' "$@"; }
@@ -39,6 +42,8 @@ ls "$RUN/chunks" 2>/dev/null | wc -l >>"$OUT/sweep.log"
 if [ -f "$RUN/results.csv" ]; then
     cp "$RUN/results.csv" "$RUN/resolved_config.json" "$OUT/"
 fi
+# The seed sets travel back too (unpack into .seeds/ to carry them to the next machine).
+tar czf "$OUT/seeds.tgz" -C "$HOME/.cache/ladderjax" seeds 2>/dev/null
 # The committed chunks (rows) and the plans' summaries travel back, the plans' arrays do not.
 tar czf "$OUT/run.tgz" -C "$(dirname "$RUN")" --exclude='*.npz' "$(basename "$RUN")" 2>/dev/null
 exit 0

@@ -1,13 +1,13 @@
 """Command line: ``ladderjax <command> ...`` (thin: parse, make one library call, print).
 
 Commands:
-    summary   Build every (variant, ladder) scene, stack them for MJX, print a summary (the
-              embedded default job until the sweep exists).
+    summary   Build every (variant, ladder) scene, stack them for MJX, print a summary.
     export    Write the generated MJCF models (``models/mjcf`` in the repository).
     plan      Plan one ladder for one hardware variant; write the plan (.npz + .json) and
               optionally a rerun recording.
     report    Heatmaps, failure attribution and summary.md of a results table.
     sweep     Plan every (hardware variant, ladder, seed) of a grid into a results table.
+    seeds     Compute a grid's seed sets into the seed cache (ahead of a sweep).
     validate  Roll a plan out in physics and say what happened.
 
 Every command checks its flags and files first: a bad one is one line naming it (status 2).
@@ -349,6 +349,30 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_seeds(args: argparse.Namespace) -> int:
+    from ladderjax.planner import seed_cache
+    from ladderjax.planner.seed_sets import seed_sets
+    from ladderjax.planner.settings import PlannerSettings
+    from ladderjax.sweep import PAPER_VARIANTS, load_sweep
+
+    _check_at_least([("--rungs", args.rungs, 0), ("--workers", args.workers, 1)])
+    settings = PlannerSettings(rungs=args.rungs)
+    variants_file = DEFAULT_VARIANTS if args.variants is None else args.variants
+    names = args.variant
+    if names is None and args.variants is None:
+        names = list(PAPER_VARIANTS)
+    spec = load_sweep(variants_file, args.ladders, names, (0,), settings)
+    folder = args.cache if args.cache is not None else seed_cache.default_dir()
+    if folder is None:
+        raise field_error(
+            ConfigError, seed_cache.ENV_VAR, "off", "a folder (or --cache DIR) to keep them in"
+        )
+    sets = seed_sets(spec.ladders, spec.variants, args.rungs, args.workers, Path(folder))
+    print(sets.summary())
+    print(f"{len(sets.entries)} seed set(s) in {folder}")
+    return 0
+
+
 class _Parser(argparse.ArgumentParser):
     """argparse with its errors on one line (its own print the usage first), status 2."""
 
@@ -571,6 +595,35 @@ def build_parser() -> argparse.ArgumentParser:
         help="GPUs each Ray task reserves (--backend ray; default: 1 if the cluster has GPUs)",
     )
     p.set_defaults(func=_cmd_sweep)
+    p = sub.add_parser(
+        "seeds",
+        help="compute a grid's seed sets into the seed cache ahead of a sweep",
+        description=(
+            "Compute the mink seed sets of every (ladder, leg geometry) of a grid that the seed "
+            "cache lacks, in worker processes, and keep them there (e.g. on a many-core host "
+            "before a GPU sweep: copy the folder along). Seeds that are themselves infeasible "
+            "are listed in the cache's infeasible_seeds.log."
+        ),
+    )
+    p.add_argument(
+        "--variants",
+        type=Path,
+        default=None,
+        help=f"hardware variants YAML (default {DEFAULT_VARIANTS}, its 4 paper variants)",
+    )
+    p.add_argument("--variant", action="append", default=None, metavar="NAME", help="as for sweep")
+    p.add_argument("--ladders", type=Path, default=DEFAULT_LADDERS, help="ladder grid YAML")
+    p.add_argument("--rungs", type=int, default=1, help="climbing cycles after mounting")
+    p.add_argument(
+        "--workers", type=int, default=None, help="worker processes (default: one per core)"
+    )
+    p.add_argument(
+        "--cache",
+        type=Path,
+        default=None,
+        help="seed cache folder (default: $LADDERJAX_SEED_CACHE or ~/.cache/ladderjax/seeds)",
+    )
+    p.set_defaults(func=_cmd_seeds)
     return parser
 
 

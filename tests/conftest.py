@@ -59,6 +59,12 @@ def stored_seeds(tmp_path_factory: pytest.TempPathFactory):
 def pytest_terminal_summary(terminalreporter, exitstatus, config) -> None:
     """Say when the suite computed seed sets the store lacks (the seed code changed since the
     store was written): they cost tens of seconds each, and ``make test-seeds`` stores them."""
+    stale = bundled_seeds_missing()
+    if stale:
+        terminalreporter.write_line(
+            f"seeds: {stale} of the default sweep's seed sets are not bundled in "
+            "ladderjax/data/seeds (its first run computes them); `make bundled-seeds` renews them"
+        )
     if not _SESSION_SEEDS or os.environ.get(UPDATE_VAR) == "update":
         return
     stored = {p.name for p in SEED_STORE.glob("*.pkl")}
@@ -68,3 +74,20 @@ def pytest_terminal_summary(terminalreporter, exitstatus, config) -> None:
             f"seeds: {len(computed)} seed set(s) computed that tests/data/seeds lacks; "
             "`make test-seeds` stores them"
         )
+
+
+def bundled_seeds_missing() -> int:
+    """How many of the default sweep's seed sets ``ladderjax/data/seeds`` lacks."""
+    from ladderjax.cli import DEFAULT_LADDERS
+    from ladderjax.config import load_grid, load_hardware, variants_by_name
+    from ladderjax.planner.seed_sets import set_keys
+    from ladderjax.sweep import PAPER_VARIANTS
+
+    root = Path(__file__).resolve().parents[1]
+    ladders = load_grid(root / DEFAULT_LADDERS).ladders()
+    hardware = load_hardware(root / "configs" / "hardware.yaml")
+    variants = variants_by_name(hardware, list(PAPER_VARIANTS))
+    keys = [
+        seed_cache.entry_key(ladders[li], legs, 1) for li, legs in set_keys(len(ladders), variants)
+    ]
+    return sum(not (seed_cache.BUNDLED_DIR / f"{k}.pkl").is_file() for k in keys)

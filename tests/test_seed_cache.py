@@ -6,9 +6,11 @@ from __future__ import annotations
 import pickle
 
 import pytest
+from sweep_inputs import write_inputs
 
+from ladderjax.cli import main
 from ladderjax.ladder.spec import LadderSpec
-from ladderjax.planner import run, seed_cache
+from ladderjax.planner import seed_cache, seed_sets
 from ladderjax.planner.run import build_setup
 from ladderjax.planner.seed_setup import SeedSet, leg_geometry
 from ladderjax.planner.settings import PlannerSettings
@@ -19,6 +21,14 @@ STOCK = HardwareVariant()
 LEGS = HardwareVariant(name="legs", leg_pitch_extra_deg=10.0)
 FINGERS = HardwareVariant(name="fingers", finger_torque_nm=4.0)
 SETTINGS = PlannerSettings(n_samples=4, rungs=0, seed=0)
+
+
+@pytest.fixture(autouse=True)
+def no_bundle(tmp_path_factory, monkeypatch):
+    """The package's bundled seed sets out of the way (each test says what it holds)."""
+    empty = tmp_path_factory.mktemp("bundle")
+    monkeypatch.setattr(seed_cache, "BUNDLED_DIR", empty)
+    return empty
 
 
 def test_keys_follow_every_input_and_the_code(monkeypatch) -> None:
@@ -95,7 +105,7 @@ def test_entries_round_trip_and_bad_entries_are_misses(tmp_path) -> None:
 
 
 class _FakeSeeds:
-    """Stands in for ``run.seed_job``: records its jobs, fails on a chosen call."""
+    """Stands in for ``seed_sets.seed_job``: records its jobs, fails on a chosen call."""
 
     def __init__(self, fail_at: int | None = None) -> None:
         self.jobs: list[tuple] = []
@@ -122,13 +132,13 @@ def _setup(folder, variants=(STOCK, LEGS, FINGERS)):
 def test_setups_compute_only_what_the_cache_lacks(tmp_path, monkeypatch) -> None:
     # Stock and fingers share the stock leg geometry: 2 ladders x 2 geometries = 4 seed sets.
     killed = _FakeSeeds(fail_at=3)
-    monkeypatch.setattr(run, "seed_job", killed)
+    monkeypatch.setattr(seed_sets, "seed_job", killed)
     with pytest.raises(RuntimeError, match="killed"):
         _setup(tmp_path)
     assert len(list(tmp_path.glob("*.pkl"))) == 3  # each kept as it finished
 
     rest = _FakeSeeds()
-    monkeypatch.setattr(run, "seed_job", rest)
+    monkeypatch.setattr(seed_sets, "seed_job", rest)
     setup = _setup(tmp_path)
     assert len(rest.jobs) == 1 and len(list(tmp_path.glob("*.pkl"))) == 4
     for p in setup.problems:
@@ -140,7 +150,7 @@ def test_setups_compute_only_what_the_cache_lacks(tmp_path, monkeypatch) -> None
     assert len(logged) == 4 and {line.split(" ", 1)[1] for line in logged} == expected
 
     none = _FakeSeeds(fail_at=0)
-    monkeypatch.setattr(run, "seed_job", none)
+    monkeypatch.setattr(seed_sets, "seed_job", none)
     again = _setup(tmp_path)
     assert [p.q_start for p in again.problems] == [p.q_start for p in setup.problems]
     assert len((tmp_path / seed_cache.LOG_NAME).read_text().splitlines()) == 4
@@ -148,10 +158,52 @@ def test_setups_compute_only_what_the_cache_lacks(tmp_path, monkeypatch) -> None
     # A new leg geometry computes its own seed sets only; no cache computes every one.
     knees = HardwareVariant(name="knees", shin_thickness_delta_m=-0.015)
     more = _FakeSeeds()
-    monkeypatch.setattr(run, "seed_job", more)
+    monkeypatch.setattr(seed_sets, "seed_job", more)
     _setup(tmp_path, (STOCK, knees))
     assert sorted(job[1] for job in more.jobs) == [(0.0, -0.015)] * 2
     fresh = _FakeSeeds()
-    monkeypatch.setattr(run, "seed_job", fresh)
+    monkeypatch.setattr(seed_sets, "seed_job", fresh)
     _setup(None, (STOCK, knees))
     assert len(fresh.jobs) == 4
+
+
+def test_bundled_sets_stand_behind_the_cache_folder(tmp_path, no_bundle, monkeypatch) -> None:
+    seed_cache.store(no_bundle, "k", {"from": "bundle"})
+    seed_cache.store(no_bundle, "both", {"from": "bundle"})
+    seed_cache.store(tmp_path, "both", {"from": "folder"})
+    assert seed_cache.load(tmp_path, "k") == {"from": "bundle"}
+    assert seed_cache.load(tmp_path, "both") == {"from": "folder"}  # the folder wins
+    assert seed_cache.load(tmp_path, "missing") is None
+    assert seed_cache.load(None, "k") is None  # the cache off: computed, bundle or not
+    # A setup takes a bundled set and computes only the others (nothing written to the bundle).
+    job = (LADDERS[0], (0.0, 0.0), SETTINGS.rungs)
+    seed_cache.store(no_bundle, seed_cache.entry_key(*job), _FakeSeeds()(job))
+    fake = _FakeSeeds()
+    monkeypatch.setattr(seed_sets, "seed_job", fake)
+    before = sorted(p.name for p in no_bundle.iterdir())
+    _setup(tmp_path / "cache", (STOCK,))
+    assert [j[0] for j in fake.jobs] == [LADDERS[1]]
+    assert sorted(p.name for p in no_bundle.iterdir()) == before
+
+
+def test_seeds_command_computes_what_the_cache_lacks(tmp_path, monkeypatch, capsys) -> None:
+    inputs = write_inputs(tmp_path)
+    args = ["seeds", "--variants", str(inputs / "hw.yaml"), "--ladders", str(inputs / "grid.yaml")]
+    args += ["--rungs", "0", "--workers", "1", "--cache", str(tmp_path / "cache")]
+    first = _FakeSeeds()
+    monkeypatch.setattr(seed_sets, "seed_job", first)
+    assert main(args) == 0
+    # 2 ladders x 2 leg geometries (stock, leg pitch +10 deg).
+    assert sorted((j[0].rung_spacing_m, j[1]) for j in first.jobs) == [
+        (0.30, (0.0, 0.0)),
+        (0.30, (10.0, 0.0)),
+        (0.35, (0.0, 0.0)),
+        (0.35, (10.0, 0.0)),
+    ]
+    out = capsys.readouterr().out
+    assert "seeds: 4 seed set(s), 4 computed in " in out
+    assert "4 of 4 seeds are themselves infeasible" in out and seed_cache.LOG_NAME in out
+    again = _FakeSeeds()
+    monkeypatch.setattr(seed_sets, "seed_job", again)
+    assert main([*args[:-2], "--cache", str(tmp_path / "cache"), "--variant", "stock"]) == 0
+    assert again.jobs == [] and "seeds: 2 seed set(s), 0 computed" in capsys.readouterr().out

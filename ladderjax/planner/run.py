@@ -6,11 +6,8 @@
 from __future__ import annotations
 
 import logging
-import multiprocessing
-import os
 import time
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Literal
@@ -19,7 +16,6 @@ from ladderjax.errors import SpecError
 from ladderjax.feasibility.check import CheckSettings, make_context
 from ladderjax.ladder.spec import LadderSpec
 from ladderjax.models.grid import compile_grid
-from ladderjax.planner import seed_cache
 from ladderjax.planner.descent import plan_problem
 from ladderjax.planner.drivers import run_batched, run_sequential
 from ladderjax.planner.engine import Engine
@@ -27,7 +23,8 @@ from ladderjax.planner.holdspec import free_stance
 from ladderjax.planner.ik import make_ik_context
 from ladderjax.planner.plan import Plan
 from ladderjax.planner.primitives import Step, layout, sequence
-from ladderjax.planner.seed_setup import SeedSet, leg_geometry, seed_job
+from ladderjax.planner.seed_sets import seed_sets
+from ladderjax.planner.seed_setup import leg_geometry
 from ladderjax.planner.settings import PlannerSettings, Problem
 from ladderjax.planner.stages import request, start_stance
 from ladderjax.variants.hardware import HardwareVariant
@@ -48,10 +45,6 @@ def check_reachable(ladder: LadderSpec, steps: Sequence[Step]) -> None:
                 )
 
 
-# Below this many seed sets, spawning worker processes costs more than it saves.
-PARALLEL_SEEDS_MIN = 4
-
-
 @dataclass(frozen=True, eq=False)
 class Setup:
     """Everything the planner needs for a set of problems (built by :func:`build_setup`)."""
@@ -60,36 +53,6 @@ class Setup:
     engine: Engine
     build_s: float
     seeds_s: float
-
-
-def _keep(folder: Path | None, key: str, entry: SeedSet) -> None:
-    """Cache a computed seed set and log its infeasible seeds in the cache's log."""
-    seed_cache.store(folder, key, entry)
-    seed_cache.append_log(folder, entry.infeasible)
-
-
-def _report_infeasible(
-    results: Sequence[SeedSet | None], computed: Sequence[int], folder: Path | None, seconds: float
-) -> None:
-    """One log line on the setup's seed sets and their seeds that are themselves infeasible
-    (the planner's IK starts from them and repairs or rejects them)."""
-    sets = [r for r in results if r is not None]
-    n_seeds = sum(len(r.seeds) for r in sets)
-    notes = [n for r in sets for n in r.infeasible]
-    where = None if folder is None else folder / seed_cache.LOG_NAME
-    listed = f"; each listed in {where}" if where is not None and notes else ""
-    log.info(
-        "seeds: %d seed set(s), %d computed in %.0f s; %d of %d seeds are themselves "
-        "infeasible (the planner's IK repairs or rejects them)%s",
-        len(sets),
-        len(computed),
-        seconds,
-        len(notes),
-        n_seeds,
-        listed,
-    )
-    for note in notes[:3] if where is None else []:
-        log.info("  %s", note)
 
 
 def build_setup(
@@ -105,10 +68,8 @@ def build_setup(
     per leg geometry of the variants).
 
     Problems are variant-major (``v * len(ladders) + l``), as :func:`compile_grid` stacks them.
-    The seed sets are computed in ``seed_workers`` processes (default: one per CPU core) when
-    there are at least ``PARALLEL_SEEDS_MIN`` of them, and kept in the seed cache
-    ``cache_dir`` (:mod:`ladderjax.planner.seed_cache`; ``"default"``: its default folder,
-    ``None``: no cache), from which later setups of the same code take them.
+    The seed sets come from :func:`ladderjax.planner.seed_sets.seed_sets` (``seed_workers``
+    processes, the seed cache ``cache_dir``).
     """
     t0 = time.perf_counter()
     grid = compile_grid(ladders, variants)
@@ -119,40 +80,12 @@ def build_setup(
     for ladder in ladders:
         check_reachable(ladder, steps)
     t1 = time.perf_counter()
-    # Seeds per ladder and leg geometry: variants that change neither the leg pitch ranges nor
-    # the shins share the stock robot's seeds (their own IK and checks adapt them); the others
-    # get their own, since the legs' clearance to the rungs decides the foot holds' poses.
-    keys = sorted({(li, leg_geometry(v)) for v in variants for li in range(len(ladders))})
-    jobs = [(ladders[li], legs, settings.rungs) for li, legs in keys]
-    folder = seed_cache.default_dir() if cache_dir == "default" else cache_dir
-    entries = [seed_cache.entry_key(*job) for job in jobs]
-    results: list[SeedSet | None] = [seed_cache.load(folder, e) for e in entries]
-    todo = [i for i, r in enumerate(results) if r is None]
-    if folder is not None:
-        log.info("seeds: %d of %d from the cache in %s", len(jobs) - len(todo), len(jobs), folder)
-    workers = min(len(todo), os.cpu_count() or 1) if seed_workers is None else seed_workers
-    if workers > 1 and len(todo) >= PARALLEL_SEEDS_MIN:
-        # Separate processes (spawned: the parent may hold JAX's threads), one seed set each;
-        # each is cached as it finishes, so a killed setup keeps what it finished.
-        ctx = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
-            futures = {pool.submit(seed_job, jobs[i]): i for i in todo}
-            for future in as_completed(futures):
-                i = futures[future]
-                results[i] = entry = future.result()
-                _keep(folder, entries[i], entry)
-    else:
-        for i in todo:
-            results[i] = entry = seed_job(jobs[i])
-            _keep(folder, entries[i], entry)
-    _report_infeasible(results, todo, folder, time.perf_counter() - t1)
-    cache = dict(zip(keys, results, strict=True))
+    sets = seed_sets(ladders, variants, settings.rungs, seed_workers, cache_dir)
     problems = []
     for v, variant in enumerate(variants):
         for li, ladder in enumerate(ladders):
             lane = v * len(ladders) + li
-            entry = cache[(li, leg_geometry(variant))]
-            assert entry is not None  # every job was loaded or computed above
+            entry = sets.entries[(li, leg_geometry(variant))]
             problems.append(
                 Problem(
                     ladder,

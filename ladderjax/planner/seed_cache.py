@@ -18,7 +18,10 @@ process killed mid-write leave either a whole entry or none; an entry that fails
 recomputed.
 
 Where: ``$LADDERJAX_SEED_CACHE`` if set (``off`` disables the cache), else
-``$XDG_CACHE_HOME/ladderjax/seeds`` or ``~/.cache/ladderjax/seeds``.
+``$XDG_CACHE_HOME/ladderjax/seeds`` or ``~/.cache/ladderjax/seeds``. Behind it, read-only, the
+seed sets bundled with the package (``ladderjax/data/seeds``: the default sweep's, so a first run
+computes none); their keys follow the same rule, so after a change of the seed code they no
+longer match and are recomputed (``make bundled-seeds`` renews them).
 """
 
 from __future__ import annotations
@@ -44,6 +47,9 @@ ENV_VAR = "LADDERJAX_SEED_CACHE"
 PACKAGE_DIR = Path(__file__).resolve().parent.parent
 # Bump to invalidate every entry without a code change (e.g. a new entry layout).
 FORMAT = 3  # 3: entries are seed_setup.SeedSet (with the infeasible seeds' notes)
+# Seed sets shipped with the package (those of the default sweep: ``make bundled-seeds``), read
+# where the cache folder lacks an entry; a code change leaves them unmatched, never stale.
+BUNDLED_DIR = PACKAGE_DIR / "data" / "seeds"
 # The modules (relative to the package) whose import closure computes a seed set.
 SEED_ROOTS = ("planner/seed_setup.py",)
 
@@ -121,11 +127,7 @@ def entry_key(ladder: LadderSpec, legs: tuple[float, float], rungs: int) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:32]
 
 
-def load(folder: Path | None, key: str) -> Any | None:
-    """The entry of ``key`` in ``folder``, or ``None`` (no cache, no entry, unreadable entry)."""
-    if folder is None:
-        return None
-    path = folder / f"{key}.pkl"
+def _read(path: Path) -> Any | None:
     try:
         with path.open("rb") as f:
             return pickle.load(f)
@@ -134,6 +136,17 @@ def load(folder: Path | None, key: str) -> Any | None:
     except Exception as e:  # a truncated or foreign file: recompute it
         log.warning("seed cache: ignoring unreadable %s (%s)", path, e)
         return None
+
+
+def load(folder: Path | None, key: str) -> Any | None:
+    """The entry of ``key`` in ``folder``, else in the package's bundled sets
+    (:data:`BUNDLED_DIR`), or ``None`` (no cache, no entry, unreadable entry)."""
+    if folder is None:
+        return None
+    found = _read(folder / f"{key}.pkl")
+    if found is None and BUNDLED_DIR.is_dir():
+        found = _read(BUNDLED_DIR / f"{key}.pkl")
+    return found
 
 
 LOG_NAME = "infeasible_seeds.log"
