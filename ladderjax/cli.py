@@ -466,8 +466,8 @@ def build_parser() -> argparse.ArgumentParser:
             ".csv (one row per problem), the plans and OUT/resolved_config.json. With no "
             "arguments: the embedded default, sweeps/default.yaml (4 ladders) x the paper's 4 "
             "variants of configs/hardware.yaml (stock, legpitch+10, knees-1.5cm, "
-            "legpitch+10_knees-1.5cm), 1 seed, 8 samples, 2 attempts, a 60 s cutoff: about 4 "
-            "minutes on a 2-core CPU, half of it compiling. Rows are committed chunk by chunk; "
+            "legpitch+10_knees-1.5cm), 1 seed, 8 samples, 2 attempts, no wall-clock cutoff "
+            "(its seed sets ship with the package). Rows are committed chunk by chunk; "
             "--resume continues a killed sweep. --validate also rolls every plan out in "
             "physics and adds the physics_* columns (primitives completed in physics ...)."
         ),
