@@ -312,6 +312,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     execution = Execution(
         backend=args.backend,
         chunk=args.chunk,
+        window=args.window,
         batch=_batch(args, SWEEP_BATCH),
         platform=args.device,
         devices=parse_devices(args.devices),
@@ -500,6 +501,14 @@ def build_parser() -> argparse.ArgumentParser:
         type=int,
         default=4,
         help="problems planned and saved together (default %(default)s)",
+    )
+    p.add_argument(
+        "--window",
+        type=int,
+        default=1,
+        help="batched: chunks planned at once in one stream of engine rounds, a finished "
+        "problem's place going to the next chunk's (continuous batching; default %(default)s: "
+        "one chunk at a time, in lockstep)",
     )
     p.add_argument(
         "--samples",

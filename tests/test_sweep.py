@@ -40,6 +40,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import jax
+import numpy as np
 import pandas as pd
 import pytest
 import sweep_inputs
@@ -226,6 +227,28 @@ def test_killed_sweep_resumes_to_the_uninterrupted_table(
     )
     for path in resumed["plan_path"]:
         assert load_plan(out / str(path)).n_planned >= 0
+
+
+def test_continuous_batching_gives_the_lockstep_table(
+    small_sweep: Path, inputs: Path, tmp_path: Path
+) -> None:
+    """``--window 3`` with one problem per chunk: three problems share each round of engine
+    evaluations and the next chunk's problem joins as one finishes (issue 20's continuous
+    batching); the table and every plan equal the lockstep sweep's (4 problems per chunk)."""
+    out = tmp_path / "continuous"
+    assert main(sweep_args(inputs, out, "--chunk", "1", "--window", "3")) == 0
+    got = read_results(out / "results.parquet")
+    reference = read_results(small_sweep / "results.parquet")
+    pd.testing.assert_frame_equal(
+        got.drop(columns=TIMING_COLUMNS), reference.drop(columns=TIMING_COLUMNS)
+    )
+    assert len(list((out / "chunks").glob("chunk-*.parquet"))) == N_ROWS  # one per problem
+    for path in got["plan_path"]:
+        plan, ref = load_plan(out / str(path)), load_plan(small_sweep / str(path))
+        np.testing.assert_allclose(plan.qpos, ref.qpos, rtol=0, atol=1e-9, err_msg=str(path))
+        assert [p.state for p in plan.primitives] == [p.state for p in ref.primitives]
+    record = json.loads((out / "resolved_config.json").read_text())["config"]
+    assert record["execution"]["window"] == 3
 
 
 def _stub_planner(small_sweep: Path, spec, calls: list[int], oom_above: int):

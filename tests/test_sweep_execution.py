@@ -31,6 +31,8 @@ def tiny_spec(inputs: Path, physics: SweepPhysics | None = None) -> SweepSpec:
         ({"chunk": 0}, "--chunk = 0 is not allowed; expected an integer >= 1"),
         ({"chunk": True}, "--chunk = True"),
         ({"batch": 0}, "--batch = 0"),
+        ({"window": 0}, "--window = 0 is not allowed; expected an integer >= 1"),
+        ({"backend": "ray", "window": 2}, "--window = 2 is not allowed; expected 1 with --back"),
         ({"devices": 0}, "--devices = 0"),
         ({"devices": "some"}, "--devices = 'some'"),
         ({"physics_threads": 0}, "--physics-threads = 0"),
@@ -61,6 +63,7 @@ def test_execution_record(inputs: Path) -> None:
     assert execution_record(local, plain) == {
         "chunk": 4,
         "batch": 16,
+        "window": 1,
         "device": "cpu",
         "backend": "local",
         "devices": 2,

@@ -2,14 +2,15 @@
 their requests, and when.
 
 :func:`run_batched` merges the requests of every live problem into one engine evaluation per
-round; :func:`run_sequential` evaluates one sample at a time and stops a request early as soon
+round (:class:`Lockstep`, which a sweep also refills with new problems as others finish);
+:func:`run_sequential` evaluates one sample at a time and stops a request early as soon
 as its outcome is decided (the first feasible sample of an ``"any"`` request, the first
 infeasible one of an ``"all"`` request), as the paper's planner ran.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Hashable, Sequence
 
 import numpy as np
 
@@ -37,40 +38,68 @@ def evaluate_sequential(engine: Engine, req: Request) -> Response:
     return out
 
 
-def run_batched(engine: Engine, planners: Sequence[Planner]) -> list[object]:
-    """Drive planners in lockstep: each round, one evaluation of every live planner's request.
-
-    Returns:
-        Each planner's return value (its ``StopIteration`` value).
+class Lockstep:
+    """Drives planner coroutines in rounds: each round, one engine evaluation per group of the
+    live planners' requests (requests of other iteration counts, flags or scales are evaluated
+    apart). Planners may join between rounds (continuous batching: a sweep refills the rounds
+    with new problems as others finish); a planner's results do not depend on who shares its
+    rounds, since every sample is evaluated on its own (``jax.vmap``, fixed padded batches).
     """
-    results: list[object] = [None] * len(planners)
-    pending: dict[int, Request] = {}
-    for i, p in enumerate(planners):
+
+    def __init__(self, engine: Engine) -> None:
+        self.engine = engine
+        self._planners: dict[Hashable, Planner] = {}
+        self._pending: dict[Hashable, Request] = {}
+        self._done: list[tuple[Hashable, object]] = []
+
+    @property
+    def live(self) -> int:
+        """Planners still running."""
+        return len(self._pending)
+
+    def add(self, key: Hashable, planner: Planner) -> None:
+        """Start ``planner`` under ``key`` (a new key); it takes part from the next round."""
+        if key in self._planners:
+            raise KeyError(f"planner {key!r} is already running")
         try:
-            pending[i] = next(p)
+            self._pending[key] = next(planner)
+            self._planners[key] = planner
         except StopIteration as stop:
-            results[i] = stop.value
-    while pending:
-        ids = list(pending)
-        reqs = [pending[i] for i in ids]
-        # Requests of different iteration counts, flags or posture scales are evaluated apart.
+            self._done.append((key, stop.value))
+
+    def drop(self, key: Hashable) -> None:
+        """Stop the planner of ``key`` (its work is lost)."""
+        self._pending.pop(key, None)
+        planner = self._planners.pop(key, None)
+        if planner is not None:
+            planner.close()
+
+    def step(self) -> list[tuple[Hashable, object]]:
+        """One round (none when no planner is live); the planners that finished since the last
+        step, with their return values, in the order they finished."""
+        if self._pending:
+            self._round()
+        done, self._done = self._done, []
+        return done
+
+    def _round(self) -> None:
+        ids = list(self._pending)
+        reqs = [self._pending[i] for i in ids]
         groups: dict[tuple, list[int]] = {}
         for j, r in enumerate(reqs):
-            groups.setdefault(
-                (
-                    r.iters,
-                    r.retract,
-                    r.clearance,
-                    len(also_tuple(r.also)),
-                    r.posture_scale,
-                    r.com_scale,
-                ),
-                [],
-            ).append(j)
+            flags = (
+                r.iters,
+                r.retract,
+                r.clearance,
+                len(also_tuple(r.also)),
+                r.posture_scale,
+                r.com_scale,
+            )
+            groups.setdefault(flags, []).append(j)
         responses: list[Response | None] = [None] * len(reqs)
         for members in groups.values():
             merged = concat([reqs[j] for j in members])
-            resp = engine.evaluate(merged)
+            resp = self.engine.evaluate(merged)
             s = 0
             for j in members:
                 k = reqs[j].lane.shape[0]
@@ -79,11 +108,26 @@ def run_batched(engine: Engine, planners: Sequence[Planner]) -> list[object]:
         for i, resp in zip(ids, responses, strict=True):
             assert resp is not None
             try:
-                pending[i] = planners[i].send(resp)
+                self._pending[i] = self._planners[i].send(resp)
             except StopIteration as stop:
-                results[i] = stop.value
-                del pending[i]
-    return results
+                self._done.append((i, stop.value))
+                del self._pending[i], self._planners[i]
+
+
+def run_batched(engine: Engine, planners: Sequence[Planner]) -> list[object]:
+    """Drive planners in lockstep (:class:`Lockstep`) until every one has finished.
+
+    Returns:
+        Each planner's return value (its ``StopIteration`` value).
+    """
+    driver = Lockstep(engine)
+    for i, p in enumerate(planners):
+        driver.add(i, p)
+    results: dict[Hashable, object] = {}
+    while True:
+        results.update(driver.step())
+        if not driver.live:
+            return [results[i] for i in range(len(planners))]
 
 
 def run_sequential(engine: Engine, planners: Sequence[Planner]) -> list[object]:

@@ -38,6 +38,9 @@ class Execution:
         chunk: Problems planned together and committed as one file (at the start: out of
             memory halves it, :mod:`ladderjax.sweep.driver`).
         batch: Samples per compiled call of the planner's engine.
+        window: Chunks planned at once in one stream of engine rounds (local backend, batched
+            mode; :mod:`ladderjax.sweep.continuous`): a finished problem's place in the
+            rounds goes to the next chunk's problems. 1: one chunk at a time, in lockstep.
         platform: JAX's platform, ``"cpu"`` or ``"gpu"`` (``None``: JAX's default).
         devices: Local devices each batched call shards over: ``"all"`` or how many (the
             first ones; with Ray, on each worker).
@@ -57,6 +60,7 @@ class Execution:
     backend: Backend = "local"
     chunk: int = 8
     batch: int = 64
+    window: int = 1
     platform: Platform | None = None
     devices: DeviceChoice = ALL
     physics_threads: int | None = None
@@ -72,6 +76,9 @@ class Execution:
             raise field_error(ConfigError, "--device", self.platform, "'cpu', 'gpu' or None")
         _check_int("--chunk", self.chunk, 1)
         _check_int("--batch", self.batch, 1)
+        _check_int("--window", self.window, 1)
+        if self.window > 1 and self.backend != "local":
+            raise field_error(ConfigError, "--window", self.window, "1 with --backend ray")
         if self.devices != ALL:
             _check_int("--devices", self.devices, 1)
         if self.physics_threads is not None:
@@ -101,6 +108,7 @@ def execution_record(execution: Execution, spec: SweepSpec) -> dict[str, Any]:
     record: dict[str, Any] = {
         "chunk": execution.chunk,
         "batch": execution.batch,
+        "window": execution.window,
         "device": execution.platform,
         "backend": execution.backend,
         "devices": execution.devices,

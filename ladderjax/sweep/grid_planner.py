@@ -18,8 +18,11 @@ from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING
 
 from ladderjax.errors import LadderjaxError
+from ladderjax.planner.descent import plan_problem
+from ladderjax.planner.engine import Engine
 from ladderjax.planner.plan import Plan
-from ladderjax.planner.run import Setup, build_setup, plan_all
+from ladderjax.planner.protocol import Planner
+from ladderjax.planner.run import Setup, build_setup, plan_all, warm_up
 from ladderjax.sweep.spec import SweepProblem, SweepSpec
 
 if TYPE_CHECKING:
@@ -48,6 +51,7 @@ class GridPlanner:
         self.batch = batch
         self.devices = None if devices is None else tuple(devices)
         self._setup: Setup | None = None
+        self._warm = False
 
     def setup(self) -> Setup:
         """The grid's setup (built on the first call)."""
@@ -61,6 +65,27 @@ class GridPlanner:
                 self._setup = dataclasses.replace(self._setup, engine=engine)
             log.info("built the grid's setup in %.1f s", time.perf_counter() - t0)
         return self._setup
+
+    def planners(self, problems: Sequence[SweepProblem]) -> list[Planner]:
+        """One planner coroutine per problem (each with its own seed), the engine warmed up
+        first (:func:`ladderjax.planner.run.warm_up`; a cache hit after the first call): what a
+        continuous executor drives on :attr:`engine`."""
+        setup = self.setup()
+        if not self._warm:
+            warm_up(setup, self.spec.settings)
+            self._warm = True
+        n_ladders = len(self.spec.ladders)
+        out = []
+        for p in problems:
+            problem = setup.problems[p.variant_index * n_ladders + p.ladder_index]
+            settings = dataclasses.replace(self.spec.settings, seed=p.seed)
+            out.append(plan_problem(problem, setup.engine.ctx, settings, self.spec.mode))
+        return out
+
+    @property
+    def engine(self) -> Engine:
+        """The setup's engine (the setup is built on the first use)."""
+        return self.setup().engine
 
     def __call__(self, problems: Sequence[SweepProblem]) -> list[Plan]:
         """Plan ``problems`` (one seed) together; one plan each, in order."""

@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import NamedTuple
 
 from ladderjax.errors import ConfigError, field_error
+from ladderjax.sweep.continuous import ContinuousExecutor
 from ladderjax.sweep.devices import cpu_cores, select_devices
 from ladderjax.sweep.driver import Executor, SweepResult, drive
 from ladderjax.sweep.execution import Execution, Platform, execution_record
@@ -122,7 +123,14 @@ def launch_sweep(
         devices = select_devices(execution.devices)
         execution = dataclasses.replace(execution, devices=len(devices))
         planner = GridPlanner(spec, execution.batch, devices)
-        executor = LocalExecutor(spec, out, planner, threads, devices)
+        if execution.window > 1:
+            if spec.mode != "batched":
+                raise field_error(
+                    ConfigError, "--window", execution.window, "1 with --mode sequential"
+                )
+            executor = ContinuousExecutor(spec, out, planner, execution.window, threads, devices)
+        else:
+            executor = LocalExecutor(spec, out, planner, threads, devices)
         where = f"{len(devices)} {devices[0].platform} device(s)"
     else:
         executor = RayExecutor(spec, out, execution)  # a missing Ray is one line, here

@@ -1,0 +1,134 @@
+"""The continuous executor: a sweep's problems planned in one stream of engine rounds.
+
+In lockstep (:class:`~ladderjax.sweep.local.LocalExecutor`) a chunk's problems advance together
+and the chunk lasts as long as its slowest problem's work budget: the engine's batches empty as
+problems finish while the rest of the sweep waits. :class:`ContinuousExecutor` takes up to
+``window`` chunks at once and drives all their problems' planner coroutines on one
+:class:`~ladderjax.planner.drivers.Lockstep`: each round evaluates every live problem's request,
+and when a chunk's last problem finishes, its rows are committed (the same files and rows as
+the local executor's) and the driver hands over the next chunk, whose problems join the next
+round. A problem's plan does not depend on who shares its rounds (every sample is evaluated on
+its own), so the table equals the lockstep one, chunk size and window aside.
+
+Out of memory in a round: the oldest chunk in flight is handed back as
+:class:`~ladderjax.sweep.chunk.OutOfMemory` (its planners dropped, nothing of it committed),
+so the driver's one policy applies (:mod:`ladderjax.sweep.driver`); the other chunks go on.
+"""
+
+from __future__ import annotations
+
+import os
+import socket
+from collections.abc import Hashable, Sequence
+from pathlib import Path
+from types import TracebackType
+from typing import TYPE_CHECKING
+
+from ladderjax.errors import LadderjaxError
+from ladderjax.planner.drivers import Lockstep
+from ladderjax.planner.plan import Plan
+from ladderjax.sweep.chunk import (
+    ChunkDone,
+    ChunkOutcome,
+    OutOfMemory,
+    commit_chunk,
+    is_out_of_memory,
+)
+from ladderjax.sweep.driver import Chunk
+from ladderjax.sweep.grid_planner import GridPlanner
+from ladderjax.sweep.spec import SweepSpec
+
+if TYPE_CHECKING:
+    from jaxlib._jax import Device  # jax.Device, as a type
+
+
+class ContinuousExecutor:
+    """Plans up to ``window`` chunks at once in one stream of engine rounds; commits each
+    chunk when its last problem finishes.
+
+    Args:
+        spec: The sweep (batched mode); ``out`` its results folder.
+        planner: The grid's planner (its setup, engine and planner coroutines).
+        window: Chunks in flight (>= 1; 1 is lockstep per chunk, as the local executor).
+        physics_threads: Threads of the MuJoCo C rollout pool (with ``spec.physics``).
+        devices: Local devices the MJX rollouts shard over (the planner has its own).
+    """
+
+    remote = False
+
+    def __init__(
+        self,
+        spec: SweepSpec,
+        out: str | Path,
+        planner: GridPlanner,
+        window: int = 2,
+        physics_threads: int = 1,
+        devices: Sequence[Device] | None = None,
+    ) -> None:
+        if spec.mode != "batched":
+            raise LadderjaxError(f"continuous batching drives batched planners, not {spec.mode}")
+        self.spec, self.out, self.planner = spec, Path(out), planner
+        self.max_in_flight: int | None = window
+        self.physics_threads = physics_threads
+        self.devices = None if devices is None else tuple(devices)
+        self._driver: Lockstep | None = None
+        self._chunks: dict[int, Chunk] = {}  # in flight, by submission number
+        self._plans: dict[int, dict[int, Plan]] = {}
+        self._next = 0
+
+    def __enter__(self) -> ContinuousExecutor:
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        for n in list(self._chunks):
+            self._drop(n)
+
+    def start_note(self, n_chunks: int) -> str:
+        return "the first round builds the models and compiles the planner"
+
+    def submit(self, chunk: Chunk) -> None:
+        if self._driver is None:
+            self._driver = Lockstep(self.planner.engine)
+        n, self._next = self._next, self._next + 1
+        self._chunks[n], self._plans[n] = tuple(chunk), {}
+        for i, planner in enumerate(self.planner.planners(chunk)):
+            self._driver.add((n, i), planner)
+
+    def _drop(self, n: int) -> None:
+        assert self._driver is not None
+        for i in range(len(self._chunks[n])):
+            self._driver.drop((n, i))
+        del self._chunks[n], self._plans[n]
+
+    def _finished(self) -> int | None:
+        return next((n for n, c in self._chunks.items() if len(self._plans[n]) == len(c)), None)
+
+    def wait(self) -> ChunkOutcome:
+        assert self._driver is not None and self._chunks, "wait() without a chunk in flight"
+        while (n := self._finished()) is None:
+            try:
+                done: list[tuple[Hashable, object]] = self._driver.step()
+            except Exception as e:
+                if not is_out_of_memory(e):
+                    raise
+                oldest = min(self._chunks)
+                chunk = self._chunks[oldest]
+                self._drop(oldest)
+                return OutOfMemory(chunk)
+            for key, plan in done:
+                c, i = key  # pyright: ignore[reportGeneralTypeIssues]
+                assert isinstance(plan, Plan)
+                self._plans[c][i] = plan
+        chunk, by_index = self._chunks.pop(n), self._plans.pop(n)
+        plans = [by_index[i] for i in range(len(chunk))]
+        path, note = commit_chunk(
+            self.spec, self.out, chunk, plans, self.physics_threads, self.devices
+        )
+        files = () if path is None else (path.name,)
+        n_full = sum(plan.fully_solved for plan in plans)
+        return ChunkDone(chunk, files, len(chunk), n_full, note, socket.gethostname(), os.getpid())
