@@ -8,7 +8,8 @@
 #       --target /tmp/site .whl/*.whl && export PYTHONPATH=/tmp/site:$PWD
 #   LIMIT=540 bash benchmarks/gpu_issue17.sh
 #
-# The sweep commits chunk by chunk and resumes (--resume): a second call on the same warm
+# Continuous batching (--window: chunks in flight, their problems in one stream of rounds, a
+# chunk committed when its last problem is done). The sweep resumes (--resume): a second call on the same warm
 # machine continues where the first stopped (seed sets come from the seed cache there).
 # Everything worth keeping is copied under $OUT as it goes.
 set -u
@@ -34,8 +35,8 @@ lj() { python3 -c 'import sys; from ladderjax.cli import main; sys.exit(main(sys
 } >>"$OUT/machine.txt" 2>&1
 start=$(date +%s)
 timeout "${LIMIT:-540}" bash -c "$(declare -f lj); lj sweep --ladders $LADDERS \
-    --variants configs/paper_grip.yaml --out $RUN --device gpu --chunk ${CHUNK:-48} \
-    --samples 50 --max-attempts ${ATTEMPTS:-16} --batch ${BATCH:-2400} --resume" >>"$OUT/sweep.log" 2>&1
+    --variants configs/paper_grip.yaml --out $RUN --device gpu --chunk ${CHUNK:-8} \
+    --window ${WINDOW:-6} --samples 50 --max-attempts ${ATTEMPTS:-16} --batch ${BATCH:-2400} --resume" >>"$OUT/sweep.log" 2>&1
 rc=$?
 echo "sweep rc=$rc after $(($(date +%s) - start)) s" >>"$OUT/sweep.log"
 ls "$RUN/chunks" 2>/dev/null | wc -l >>"$OUT/sweep.log"
