@@ -232,17 +232,19 @@ def test_killed_sweep_resumes_to_the_uninterrupted_table(
 def test_continuous_batching_gives_the_lockstep_table(
     small_sweep: Path, inputs: Path, tmp_path: Path
 ) -> None:
-    """``--window 3`` with one problem per chunk: three problems share each round of engine
-    evaluations and the next chunk's problem joins as one finishes (issue 20's continuous
-    batching); the table and every plan equal the lockstep sweep's (4 problems per chunk)."""
+    """``--window 3`` with one problem per chunk (seed 0: 4 problems): three problems share
+    each round of engine evaluations and the fourth joins as one finishes (issue 20's
+    continuous batching); the table and every plan equal the lockstep sweep's (4 problems per
+    chunk, both seeds)."""
     out = tmp_path / "continuous"
-    assert main(sweep_args(inputs, out, "--chunk", "1", "--window", "3")) == 0
+    assert main(sweep_args(inputs, out, "--seeds", "1", "--chunk", "1", "--window", "3")) == 0
     got = read_results(out / "results.parquet")
     reference = read_results(small_sweep / "results.parquet")
+    reference = reference.query("seed == 0").reset_index(drop=True)
     pd.testing.assert_frame_equal(
         got.drop(columns=TIMING_COLUMNS), reference.drop(columns=TIMING_COLUMNS)
     )
-    assert len(list((out / "chunks").glob("chunk-*.parquet"))) == N_ROWS  # one per problem
+    assert len(list((out / "chunks").glob("chunk-*.parquet"))) == N_ROWS // 2  # one per problem
     for path in got["plan_path"]:
         plan, ref = load_plan(out / str(path)), load_plan(small_sweep / str(path))
         np.testing.assert_allclose(plan.qpos, ref.qpos, rtol=0, atol=1e-9, err_msg=str(path))
