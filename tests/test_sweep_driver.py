@@ -25,12 +25,17 @@ from collections import deque
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from types import TracebackType
+from typing import cast
 
+import numpy as np
 import pandas as pd
 import pytest
 from sweep_inputs import TINY_SETTINGS, write_inputs
 
+from ladderjax.feasibility.holds import stack_stances
+from ladderjax.planner.holdspec import free_stance
 from ladderjax.planner.plan import Plan, load_plan
+from ladderjax.planner.protocol import Request, empty_response
 from ladderjax.report.table import read_results
 from ladderjax.sweep import (
     ChunkDone,
@@ -45,7 +50,9 @@ from ladderjax.sweep import (
     sweep_problems,
 )
 from ladderjax.sweep.chunk import ChunkOutcome, commit_chunk
+from ladderjax.sweep.continuous import ContinuousExecutor
 from ladderjax.sweep.driver import after_out_of_memory, table_order, todo_problems
+from ladderjax.sweep.grid_planner import GridPlanner
 from ladderjax.sweep.store import committed_rows, done_keys, problem_key
 
 DATA = Path(__file__).parent / "data"
@@ -328,3 +335,54 @@ def test_local_executor_turns_resource_exhausted_into_the_policy(
     with pytest.raises(RuntimeError, match="INTERNAL"):
         drive(spec, tmp_path / "broken", LocalExecutor(spec, tmp_path / "broken", broken), 4)
     assert chunk_files(tmp_path / "broken") == []
+
+
+class _RoundEngine:
+    """Answers every sample as feasible; out of memory while more than ``limit`` are asked."""
+
+    def __init__(self, limit: int) -> None:
+        self.limit, self.sizes = limit, []
+
+    def evaluate(self, req):
+        k = req.q_init.shape[0]
+        self.sizes.append(k)
+        if k > self.limit:
+            raise RuntimeError("RESOURCE_EXHAUSTED: Out of memory allocating 456 bytes")
+        return empty_response(req.q_init, 3)._replace(
+            feasible=np.ones(k, dtype=bool), evaluated=np.ones(k, dtype=bool)
+        )
+
+
+class _FakeGrid:
+    """A grid planner whose problems ask one 1-sample request each, then return the plan."""
+
+    def __init__(self, plan: Plan, engine: _RoundEngine) -> None:
+        self.plan, self.engine, self.started = plan, engine, []
+
+    def planners(self, problems: Sequence[SweepProblem]):
+        def one(p: SweepProblem):
+            stance = stack_stances([free_stance()])
+            yield Request(np.zeros(1, np.int32), stance, None, stance, np.ones((1, 5)),
+                          np.ones((1, 5)), 1, "any")  # fmt: skip
+            return self.plan
+
+        self.started += [p.index for p in problems]
+        return [one(p) for p in problems]
+
+
+def test_continuous_executor_commits_every_problem_once_under_out_of_memory(
+    spec: SweepSpec, plan: Plan, tmp_path: Path
+) -> None:
+    # Window 2 x chunks of 2: 4 problems share a round, more than the engine takes (2), so the
+    # oldest chunk goes back to the policy (chunk size 2 -> 1) until rounds fit.
+    engine = _RoundEngine(limit=2)
+    grid = _FakeGrid(plan, engine)
+    out = tmp_path / "out"
+    executor = ContinuousExecutor(spec, out, cast(GridPlanner, grid), window=2)
+    result = drive(spec, out, executor, chunk_size=2)
+    assert result.chunk_size == 1 and max(engine.sizes) > 2 and engine.sizes[-1] <= 2
+    rows = committed_rows(out)
+    assert rows is not None and len(rows) == N_ROWS  # none lost, none twice
+    assert len(set(keys_of(rows))) == N_ROWS
+    assert sorted(set(grid.started)) == list(range(N_ROWS))
+    assert_table_in_table_order(spec, out)
