@@ -117,6 +117,24 @@ def commit_chunk(
     return write_chunk(out, rows, key=chunk[0].index if keyed else None), note
 
 
+def commit_planned(
+    spec: SweepSpec,
+    out: Path,
+    chunk: Sequence[SweepProblem],
+    plans: Sequence[Plan],
+    physics_threads: int = 1,
+    devices: Sequence[Device] | None = None,
+    keyed: bool = False,
+) -> ChunkDone:
+    """Commit the plans of ``chunk``'s problems (:func:`commit_chunk`) and say what was done."""
+    path, note = commit_chunk(spec, out, chunk, plans, physics_threads, devices, keyed=keyed)
+    files = () if path is None else (path.name,)
+    n_full = sum(plan.fully_solved for plan in plans)
+    return ChunkDone(
+        tuple(chunk), files, len(chunk), n_full, note, socket.gethostname(), os.getpid()
+    )
+
+
 def not_committed(spec: SweepSpec, out: Path, chunk: Sequence[SweepProblem]) -> list[SweepProblem]:
     """The chunk's problems that no keyed chunk file of one of its problems holds (a keyed
     chunk is named by its first problem, so a rerun of it finds what an earlier attempt
@@ -154,16 +172,13 @@ def plan_and_commit(
     """
     chunk = tuple(chunk)
     todo = not_committed(spec, out, chunk) if keyed else list(chunk)
-    files: tuple[str, ...] = ()
-    note, n_full = "", 0
-    if todo:
-        try:
-            plans = planner(todo)
-        except Exception as e:
-            if not is_out_of_memory(e):
-                raise
-            return OutOfMemory(chunk)
-        path, note = commit_chunk(spec, out, todo, plans, physics_threads, devices, keyed=keyed)
-        files = () if path is None else (path.name,)
-        n_full = sum(plan.fully_solved for plan in plans)
-    return ChunkDone(chunk, files, len(todo), n_full, note, socket.gethostname(), os.getpid())
+    if not todo:
+        return ChunkDone(chunk, (), 0, 0, "", socket.gethostname(), os.getpid())
+    try:
+        plans = planner(todo)
+    except Exception as e:
+        if not is_out_of_memory(e):
+            raise
+        return OutOfMemory(chunk)
+    done = commit_planned(spec, out, todo, plans, physics_threads, devices, keyed=keyed)
+    return done._replace(chunk=chunk)

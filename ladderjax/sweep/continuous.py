@@ -17,8 +17,6 @@ so the driver's one policy applies (:mod:`ladderjax.sweep.driver`); the other ch
 
 from __future__ import annotations
 
-import os
-import socket
 from collections.abc import Hashable, Sequence
 from pathlib import Path
 from types import TracebackType
@@ -27,13 +25,7 @@ from typing import TYPE_CHECKING
 from ladderjax.errors import LadderjaxError
 from ladderjax.planner.drivers import Lockstep
 from ladderjax.planner.plan import Plan
-from ladderjax.sweep.chunk import (
-    ChunkDone,
-    ChunkOutcome,
-    OutOfMemory,
-    commit_chunk,
-    is_out_of_memory,
-)
+from ladderjax.sweep.chunk import ChunkOutcome, OutOfMemory, commit_planned, is_out_of_memory
 from ladderjax.sweep.driver import Chunk
 from ladderjax.sweep.grid_planner import GridPlanner
 from ladderjax.sweep.spec import SweepSpec
@@ -126,9 +118,4 @@ class ContinuousExecutor:
                 self._plans[c][i] = plan
         chunk, by_index = self._chunks.pop(n), self._plans.pop(n)
         plans = [by_index[i] for i in range(len(chunk))]
-        path, note = commit_chunk(
-            self.spec, self.out, chunk, plans, self.physics_threads, self.devices
-        )
-        files = () if path is None else (path.name,)
-        n_full = sum(plan.fully_solved for plan in plans)
-        return ChunkDone(chunk, files, len(chunk), n_full, note, socket.gethostname(), os.getpid())
+        return commit_planned(self.spec, self.out, chunk, plans, self.physics_threads, self.devices)

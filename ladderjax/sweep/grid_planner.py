@@ -23,6 +23,7 @@ from ladderjax.planner.engine import Engine
 from ladderjax.planner.plan import Plan
 from ladderjax.planner.protocol import Planner
 from ladderjax.planner.run import Setup, build_setup, plan_all, warm_up
+from ladderjax.planner.settings import Problem
 from ladderjax.sweep.spec import SweepProblem, SweepSpec
 
 if TYPE_CHECKING:
@@ -66,6 +67,10 @@ class GridPlanner:
             log.info("built the grid's setup in %.1f s", time.perf_counter() - t0)
         return self._setup
 
+    def _problem(self, setup: Setup, p: SweepProblem) -> Problem:
+        """The setup's problem of ``p`` (build_setup is variant-major: v * len(ladders) + l)."""
+        return setup.problems[p.variant_index * len(self.spec.ladders) + p.ladder_index]
+
     def planners(self, problems: Sequence[SweepProblem]) -> list[Planner]:
         """One planner coroutine per problem (each with its own seed), the engine warmed up
         first (:func:`ladderjax.planner.run.warm_up`; a cache hit after the first call): what a
@@ -74,10 +79,9 @@ class GridPlanner:
         if not self._warm:
             warm_up(setup, self.spec.settings)
             self._warm = True
-        n_ladders = len(self.spec.ladders)
         out = []
         for p in problems:
-            problem = setup.problems[p.variant_index * n_ladders + p.ladder_index]
+            problem = self._problem(setup, p)
             settings = dataclasses.replace(self.spec.settings, seed=p.seed)
             out.append(plan_problem(problem, setup.engine.ctx, settings, self.spec.mode))
         return out
@@ -93,10 +97,6 @@ class GridPlanner:
         if len(seeds) != 1:
             raise LadderjaxError(f"a chunk plans one seed, got {sorted(seeds)}")
         setup = self.setup()
-        n_ladders = len(self.spec.ladders)
-        # build_setup is variant-major: lane v * len(ladders) + l.
-        chosen = tuple(
-            setup.problems[p.variant_index * n_ladders + p.ladder_index] for p in problems
-        )
+        chosen = tuple(self._problem(setup, p) for p in problems)
         settings = dataclasses.replace(self.spec.settings, seed=problems[0].seed)
         return plan_all(dataclasses.replace(setup, problems=chosen), settings, mode=self.spec.mode)
