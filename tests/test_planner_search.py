@@ -34,11 +34,13 @@ from ladderjax.feasibility.contact import check_contacts
 from ladderjax.feasibility.holds import Stance
 from ladderjax.feasibility.kinematics import kinematics
 from ladderjax.ladder.spec import LadderSpec
+from ladderjax.planner import stages
 from ladderjax.planner.budget import DEFAULT_ATTEMPTS
 from ladderjax.planner.descent import plan_problem
 from ladderjax.planner.drivers import run_batched, run_sequential
 from ladderjax.planner.holdspec import free_stance
-from ladderjax.planner.protocol import Response
+from ladderjax.planner.interp import Path
+from ladderjax.planner.protocol import Response, empty_response
 from ladderjax.planner.run import build_setup, warm_up
 from ladderjax.planner.settings import PlannerSettings, problem_rng
 from ladderjax.planner.stages import destination_samples, failure_of, sample_request
@@ -221,3 +223,52 @@ def test_same_plan_idle_and_loaded_and_alone_or_in_a_chunk(setup) -> None:
     assert alone.n_planned >= 1, alone.summary()
     assert [s.state for s in alone.primitives] == [s.state for s in together.primitives]
     np.testing.assert_array_equal(alone.qpos, together.qpos)
+
+
+def _drive(engine, gen):
+    """Run a planner coroutine to its end on ``engine``; its return value."""
+    try:
+        req = next(gen)
+        while True:
+            req = gen.send(engine.evaluate(req))
+    except StopIteration as stop:
+        return stop.value
+
+
+def test_a_failed_path_tries_the_next_destination_before_restarting(setup, monkeypatch) -> None:
+    """placeHands (8 samples, seed 0) with the path to its first destination made to fail: with
+    ``dest_alternatives=1`` the step fails there (the paper's rule: the descent restarts); with 2
+    the next feasible destination sample is tried and the step is planned to it, a different
+    configuration, checked feasible at its new stance by the engine."""
+    p = setup.problems[0]
+    ctx = setup.engine.ctx
+    real = stages.interpolate
+    ends: list[np.ndarray] = []
+
+    def first_fails(lane, knots, *args, **kwargs):
+        ends.append(np.array(knots[-1]))
+        if len(ends) == 1:
+            yield from ()
+            return Path(list(knots), [0] * len(knots), [], [], empty_response(np.stack(knots), 27))
+        return (yield from real(lane, knots, *args, **kwargs))
+
+    monkeypatch.setattr(stages, "interpolate", first_fails)
+
+    def place_hands(alternatives: int):
+        ends.clear()
+        s = replace(SETTINGS, n_samples=8, dest_alternatives=alternatives)
+        gen = stages.plan_primitive(
+            p, ctx, 0, p.q_start, dict(p.start_holds), problem_rng(p, 0), s, [], []
+        )
+        return _drive(setup.engine, gen)
+
+    with pytest.raises(stages.Failure) as failed:
+        place_hands(1)
+    assert failed.value.stage.startswith("path") and len(ends) == 1
+
+    q_dest, holds, piece = place_hands(2)
+    assert len(ends) == 2
+    assert np.abs(ends[0] - ends[1]).max() > 1e-6  # another destination sample
+    np.testing.assert_array_equal(q_dest, ends[1])
+    np.testing.assert_array_equal(piece.q[-1], q_dest)
+    assert {"left_hand", "right_hand"} <= set(holds)

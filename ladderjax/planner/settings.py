@@ -47,6 +47,7 @@ _INT_MIN = {
     "max_depth": 0,
     "max_attempts": 1,
     "repair_samples": 0,
+    "dest_alternatives": 1,
 }
 # Real settings: (least value, whether the least value itself is allowed, largest value).
 _REAL_RANGE = {
@@ -88,6 +89,9 @@ class PlannerSettings:
         speed_rad_s: Joint speed limit used to time the plan.
         max_attempts: The work budget: attempts (restarts from the top) before giving up.
         repair_samples: Perturbations tried around an infeasible path midpoint.
+        dest_alternatives: Feasible destination samples of a step tried in turn (closest to
+            the seed first) when the waypoints or the path to one fail, before the descent
+            restarts from the top (1: the paper's rule, the first failure restarts).
         repair_radius_rad: Their radius (body joints) at the last sample.
         com_shift_frac: Largest fraction of the way from the seed's CoM toward the feet that
             carry the robot next that the destination samples' CoM targets move (growing
@@ -125,6 +129,7 @@ class PlannerSettings:
     speed_rad_s: float = 0.5
     max_attempts: int = DEFAULT_ATTEMPTS
     repair_samples: int = 8
+    dest_alternatives: int = 4
     repair_radius_rad: float = 0.1
     com_shift_frac: float = 0.8
     com_shift_weight: float = 10.0

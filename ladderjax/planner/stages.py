@@ -136,12 +136,8 @@ def perturb(
 def _pick(resp: Response, q_ref: np.ndarray, adr: np.ndarray) -> int | None:
     """The feasible sample closest to ``q_ref`` ((nq,), or (k, nq): each sample's own), by
     body joints, or None."""
-    ok = np.flatnonzero(resp.feasible & resp.evaluated)
-    if ok.size == 0:
-        return None
-    ref = np.broadcast_to(q_ref, resp.q.shape)[ok]
-    dist = np.linalg.norm(resp.q[ok][:, adr] - ref[:, adr], axis=1)
-    return int(ok[np.argmin(dist)])
+    ranked = _ranked(resp, q_ref, adr)
+    return ranked[0] if ranked else None
 
 
 def sample_request(
@@ -369,72 +365,96 @@ def plan_primitive(
     seed_q, also, shift = dest.seed_q, dest.also, dest.com_shift_m
     req = sample_request(problem, rng, s, s_new, also, free_stance(), seed_q, 1.0, shift)
     resp = yield req
-    j_pick = _pick(resp, seed_q, problem.body_qpos_adr)
-    if j_pick is None and s.weight_shift and len(also) > 1:
+    ranked = _ranked(resp, seed_q, problem.body_qpos_adr)
+    if not ranked and s.weight_shift and len(also) > 1:
         lift_only = resp.evaluated & (resp.failed_stance == NEXT_LIFT)
-        j_pick = _pick(resp._replace(feasible=lift_only), seed_q, problem.body_qpos_adr)
-    if j_pick is None:
+        ranked = _ranked(resp._replace(feasible=lift_only), seed_q, problem.body_qpos_adr)
+    if not ranked:
         raise failure_of(ctx, model, "destination", resp)
-    j_dest = j_pick
-    q_dest = resp.q[j_dest]
-    dest_forces, dest_torques = resp.forces_n[j_dest], resp.torques_nm[j_dest]
-    chosen = new_holds[j_dest]
-    s_land_j, s_new_j = s_land[j_dest], s_new[j_dest]
 
-    # 3. Waypoints of the moving limbs (lift-off from the old hold, approach to the new one).
-    knots = [q_cur]
-    knot_f, knot_t = [np.zeros_like(dest_forces)], [np.zeros_like(dest_torques)]
-    segments: list[tuple[Stance, str]] = []
-    if shift_knot is not None:
-        knots.append(shift_knot[0])
-        knot_f.append(shift_knot[1])
-        knot_t.append(shift_knot[2])
-        segments.append((s_full, "shift"))
-    first_stance = s_lift if old else s_support
-    waypoints = []
-    if prim.lift_m is not None and old:
-        goal = stance_of({k: offset(h, prim.lift_m) for k, h in old_holds.items()})
-        waypoints.append((goal, q_from))
-    if prim.via_m is not None:
-        goal = stance_of({k: offset(h, prim.via_m) for k, h in chosen.items()})
-        waypoints.append((goal, q_from))
-    goal = stance_of({k: offset(h, prim.approach_m) for k, h in chosen.items()})
-    waypoints.append((goal, q_dest))
-    for goal, q_ref in waypoints:
-        # A limb swung well behind its hold moves the CoM off a marginal balance: lean the
-        # samples toward the feet that carry the robot, as the destinations do.
-        lean = _com_shifts(problem, q_ref, [support] * n, s.com_shift_frac * scale, rng)
-        req = sample_request(problem, rng, s, s_support, (), goal, q_ref, s.waypoint_posture, lean)
-        j, resp = yield from _best(
-            problem, ctx, "waypoint", req._replace(clearance=s.waypoint_clearance)
+    def reach(j_dest: int) -> Generator[Request, Response, Piece]:
+        """3-4. Waypoints and paths from ``q_cur`` to destination sample ``j_dest``."""
+        q_dest = resp.q[j_dest]
+        dest_forces, dest_torques = resp.forces_n[j_dest], resp.torques_nm[j_dest]
+        chosen = new_holds[j_dest]
+        # 3. Waypoints of the moving limbs (lift-off from the old hold, approach to the new).
+        knots = [q_cur]
+        knot_f, knot_t = [np.zeros_like(dest_forces)], [np.zeros_like(dest_torques)]
+        segments: list[tuple[Stance, str]] = []
+        if shift_knot is not None:
+            knots.append(shift_knot[0])
+            knot_f.append(shift_knot[1])
+            knot_t.append(shift_knot[2])
+            segments.append((s_full, "shift"))
+        first_stance = s_lift if old else s_support
+        waypoints = []
+        if prim.lift_m is not None and old:
+            goal = stance_of({k: offset(h, prim.lift_m) for k, h in old_holds.items()})
+            waypoints.append((goal, q_from))
+        if prim.via_m is not None:
+            goal = stance_of({k: offset(h, prim.via_m) for k, h in chosen.items()})
+            waypoints.append((goal, q_from))
+        goal = stance_of({k: offset(h, prim.approach_m) for k, h in chosen.items()})
+        waypoints.append((goal, q_dest))
+        for goal, q_ref in waypoints:
+            # A limb swung well behind its hold moves the CoM off a marginal balance: lean the
+            # samples toward the feet that carry the robot, as the destinations do.
+            lean = _com_shifts(problem, q_ref, [support] * n, s.com_shift_frac * scale, rng)
+            req = sample_request(
+                problem, rng, s, s_support, (), goal, q_ref, s.waypoint_posture, lean
+            )
+            j, wresp = yield from _best(
+                problem, ctx, "waypoint", req._replace(clearance=s.waypoint_clearance)
+            )
+            knots.append(wresp.q[j])
+            knot_f.append(wresp.forces_n[j])
+            knot_t.append(wresp.torques_nm[j])
+        knots.append(q_dest)
+        knot_f.append(dest_forces)
+        knot_t.append(dest_torques)
+        segments.append((first_stance, "lift"))
+        segments += [(s_support, "swing")] * (len(waypoints) - 1)
+        segments.append((s_land[j_dest], "land"))
+        seg_stances = [st for st, _ in segments]
+        seg_names = [name for _, name in segments]
+
+        # 4. Paths between the knots.
+        guide = Guide(model, chosen) if s.guide_paths else None
+        path = yield from interpolate(
+            problem.lane, knots, seg_stances, problem.body_qpos_adr, s, knot_f, knot_t, rng, guide
         )
-        knots.append(resp.q[j])
-        knot_f.append(resp.forces_n[j])
-        knot_t.append(resp.torques_nm[j])
-    knots.append(q_dest)
-    knot_f.append(dest_forces)
-    knot_t.append(dest_torques)
-    segments.append((first_stance, "lift"))
-    segments += [(s_support, "swing")] * (len(waypoints) - 1)
-    segments.append((s_land_j, "land"))
-    seg_stances = [st for st, _ in segments]
-    seg_names = [name for _, name in segments]
-    seg_ids = [add(st, name) for st, name in segments]
+        if path.failed is not None:
+            where = seg_names[path.failed_segment] if path.failed_segment >= 0 else "too long"
+            raise failure_of(ctx, model, f"path ({where})", path.failed)
+        seg_ids = [add(st, name) for st, name in segments]
+        dest_id = add(s_new[j_dest], "hold")
+        return Piece(
+            q=[*path.q[1:-1], q_dest],
+            stance=[seg_ids[k] for k in path.segment[1:-1]] + [dest_id],
+            forces=[*path.forces[1:-1], dest_forces],
+            torques=[*path.torques[1:-1], dest_torques],
+        )
 
-    # 4. Paths between the knots.
-    guide = Guide(model, chosen) if s.guide_paths else None
-    path = yield from interpolate(
-        problem.lane, knots, seg_stances, problem.body_qpos_adr, s, knot_f, knot_t, rng, guide
-    )
-    if path.failed is not None:
-        where = seg_names[path.failed_segment] if path.failed_segment >= 0 else "too long"
-        raise failure_of(ctx, model, f"path ({where})", path.failed)
-    dest_id = add(s_new_j, "hold")
-    piece = Piece(
-        q=[*path.q[1:-1], q_dest],
-        stance=[seg_ids[k] for k in path.segment[1:-1]] + [dest_id],
-        forces=[*path.forces[1:-1], dest_forces],
-        torques=[*path.torques[1:-1], dest_torques],
-    )
-    new_cur: dict[Limb, HoldSpec] = {**support_specs, **new_specs[j_dest]}
-    return q_dest, new_cur, piece
+    # Where the waypoints or paths to a destination fail, the next feasible destination sample
+    # (by distance to its seed) is tried, up to ``dest_alternatives`` of them, before the
+    # descent restarts; the failure reported is the closest one's.
+    first: Failure | None = None
+    for j_dest in ranked[: s.dest_alternatives]:
+        try:
+            piece = yield from reach(j_dest)
+        except Failure as f:
+            first = first or f
+            continue
+        new_cur: dict[Limb, HoldSpec] = {**support_specs, **new_specs[j_dest]}
+        return resp.q[j_dest], new_cur, piece
+    assert first is not None
+    raise first
+
+
+def _ranked(resp: Response, q_ref: np.ndarray, adr: np.ndarray) -> list[int]:
+    """The feasible samples, closest to ``q_ref`` ((nq,), or (k, nq): each sample's own) by
+    body joints first."""
+    ok = np.flatnonzero(resp.feasible & resp.evaluated)
+    ref = np.broadcast_to(q_ref, resp.q.shape)[ok]
+    dist = np.linalg.norm(resp.q[ok][:, adr] - ref[:, adr], axis=1)
+    return [int(j) for j in ok[np.argsort(dist, kind="stable")]]
