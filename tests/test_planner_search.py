@@ -272,3 +272,29 @@ def test_a_failed_path_tries_the_next_destination_before_restarting(setup, monke
     np.testing.assert_array_equal(q_dest, ends[1])
     np.testing.assert_array_equal(piece.q[-1], q_dest)
     assert {"left_hand", "right_hand"} <= set(holds)
+
+
+def test_destinations_are_tried_round_robin_over_seed_alternatives() -> None:
+    # Samples 0..5 ranked 4, 1, 0, 3, 5 (2 infeasible); alternatives j % 3.
+    group = np.arange(6) % 3
+    assert stages._round_robin([4, 1, 0, 3, 5], group) == [4, 0, 5, 1, 3]
+    assert stages._round_robin([], group) == []
+
+
+def test_the_step_start_is_a_seed_alternative_of_its_destinations(setup) -> None:
+    """With ``start_seed`` the configuration placeLFoot starts from seeds every third sample
+    (after the step's two mink seeds), with its hold draws unchanged; without it, none."""
+    p = setup.problems[0]
+    q_from = p.seeds[0].reshape(-1, p.model.nq)[0]  # a placeHands seed: any configuration
+    cur = p.holds[PLACE_LFOOT - 1]
+    on_settings = replace(SETTINGS, start_seed=True)
+    on = destination_samples(p, PLACE_LFOOT, cur, problem_rng(p, 0), on_settings, q_from)
+    off = destination_samples(p, PLACE_LFOOT, cur, problem_rng(p, 0), SETTINGS, q_from)
+    n_mink = p.seeds[PLACE_LFOOT].reshape(-1, p.model.nq).shape[0]
+    from_start = on.alternative == n_mink
+    assert from_start.sum() == len(range(n_mink, SETTINGS.n_samples, n_mink + 1))
+    np.testing.assert_array_equal(
+        on.seed_q[from_start], np.broadcast_to(q_from, (from_start.sum(), p.model.nq))
+    )
+    assert not np.any(np.all(off.seed_q == q_from, axis=1))
+    assert on.specs == off.specs

@@ -62,7 +62,7 @@ _REAL_RANGE = {
     "com_shift_weight": (0.0, False, math.inf),
     "waypoint_posture": (0.0, False, math.inf),
 }
-_BOOLS = ("guide_paths", "weight_shift", "waypoint_clearance")
+_BOOLS = ("guide_paths", "weight_shift", "waypoint_clearance", "start_seed")
 
 
 @dataclass(frozen=True)
@@ -91,27 +91,17 @@ class PlannerSettings:
         repair_samples: Perturbations tried around an infeasible path midpoint.
         dest_alternatives: Feasible destination samples of a step tried in turn (closest to
             the seed first) when the waypoints or the path to one fail, before the descent
-            restarts from the top (1: the paper's rule, the first failure restarts).
-        repair_radius_rad: Their radius (body joints) at the last sample.
-        com_shift_frac: Largest fraction of the way from the seed's CoM toward the feet that
-            carry the robot next that the destination samples' CoM targets move (growing
-            with the sample; see ``_com_shifts``).
-        com_shift_weight: Factor on the IK's CoM weight for those samples (at 1 the CoM of a
-            stance with three or four holds barely moves).
-        guide_paths: Draw the moving limbs' end points along straight world-space lines
-            between the knots (``interp.Guide``).
-        waypoint_posture: Factor on the IK's posture weight at waypoints, whose soft goals lie
-            up to ~10 cm from the prior's limb (at 1 a hand stopped 9 cm short of its
-            approach point above the hold).
-        waypoint_clearance: The waypoints' IK keeps the pairs clear inside its least squares
-            (as the destinations' does). Off by default: waypoints pushed off their pose make
-            the swing chord long and its midpoints miss the support contacts (71 deg / 0.22 m:
-            placeLFoot's swing path failed in every attempt with it on); colliding waypoints
-            are retracted.
-        weight_shift: A destination that balances at its new and landing stances but not yet
-            at the next primitive's lift stance is accepted (when no sample balances at all
-            three), and the next primitive starts with a weight shift: a path at the full
-            stance to a configuration that balances at the lift stance too.
+            restarts from the top (1: the paper's rule, the first failure restarts). They are
+            taken from the seed alternatives in turn (the best of each, then the second best).
+        start_seed: The configuration a step starts from is one more seed alternative of its
+            destination samples (issue 17: seed a stance from the previous stance's solution).
+            Off by default, measured: the mink seeds of placeLFoot thread the left knee
+            through the ladder under rung 1 (75 deg / 0.25 m: the knee 11-17 cm in front of rung
+            1's axis in every feasible destination of two rounds of 50 samples), a posture the
+            landing path rarely reaches (it fails there with thigh or shin against rung 1);
+            started from the standing leg, the stock robot's IK reaches no contact (16 of 16
+            samples, also after 200 iterations), the +10 deg leg-pitch variant passes contacts,
+            limits and collisions in 14 of 16 but none balances.
     """
 
     n_samples: int = 50
@@ -136,6 +126,7 @@ class PlannerSettings:
     guide_paths: bool = True
     waypoint_posture: float = 0.1
     weight_shift: bool = True
+    start_seed: bool = False
     waypoint_clearance: bool = False
 
     def __post_init__(self) -> None:

@@ -231,8 +231,10 @@ class Destinations:
         landing: The landing stances (new holds touching, unloaded).
         also: Further stances every sample must be feasible at: the landing stances and,
             where a next primitive follows, its lift stances.
-        seed_q: (n, nq) each sample's mink seed (the step's seed alternatives in turn: sample
-            j perturbs alternative ``j % n_alternatives``; samples 0 and 1 barely move them).
+        seed_q: (n, nq) each sample's seed (the step's seed alternatives in turn: the mink
+            seeds and, with ``start_seed``, the configuration the step starts from; sample j
+            perturbs alternative ``j % n_alternatives``; the first samples barely move them).
+        alternative: (n,) each sample's seed alternative.
         com_shift_m: (n, 2) the samples' CoM target shifts.
     """
 
@@ -242,6 +244,7 @@ class Destinations:
     landing: list[Stance]
     also: list[list[Stance]]
     seed_q: np.ndarray
+    alternative: np.ndarray
     com_shift_m: np.ndarray
 
 
@@ -273,7 +276,10 @@ def destination_samples(
             if limb in cur and limb not in moving:
                 adr = problem.arm_qpos_adr[limb_side(limb)]
                 alternatives[:, adr] = q_cur[adr]
-    seed_q = alternatives[np.arange(n) % alternatives.shape[0]]
+    if s.start_seed and q_cur is not None:
+        alternatives = np.vstack([alternatives, q_cur[None]])
+    alternative = np.arange(n) % alternatives.shape[0]
+    seed_q = alternatives[alternative]
     scale = np.arange(n) / max(n - 1, 1)
     shifts = rng.uniform(-1, 1, (n, len(moving))) * s.hold_radius_m * scale[:, None]
     along = rng.uniform(0, 1, (n, len(moving))) * s.foot_hold_range * scale[:, None]
@@ -304,7 +310,7 @@ def destination_samples(
         {k: v for k, v in (support | h).items() if k not in nxt} for h in new_holds
     ]
     shift = _com_shifts(problem, alternatives[0], loaded, s.com_shift_frac * scale, rng)
-    return Destinations(new_specs, new_holds, s_new, s_land, also, seed_q, shift)
+    return Destinations(new_specs, new_holds, s_new, s_land, also, seed_q, alternative, shift)
 
 
 def plan_primitive(
@@ -369,6 +375,7 @@ def plan_primitive(
     if not ranked and s.weight_shift and len(also) > 1:
         lift_only = resp.evaluated & (resp.failed_stance == NEXT_LIFT)
         ranked = _ranked(resp._replace(feasible=lift_only), seed_q, problem.body_qpos_adr)
+    ranked = _round_robin(ranked, dest.alternative)
     if not ranked:
         raise failure_of(ctx, model, "destination", resp)
 
@@ -449,6 +456,21 @@ def plan_primitive(
         return resp.q[j_dest], new_cur, piece
     assert first is not None
     raise first
+
+
+def _round_robin(ranked: list[int], group: np.ndarray) -> list[int]:
+    """``ranked`` reordered to take the groups in turn (the best of each group, in the order
+    of their best, then the second best of each, ...); within a group the order is kept."""
+    queues: dict[int, list[int]] = {}
+    for j in ranked:
+        queues.setdefault(int(group[j]), []).append(j)
+    out: list[int] = []
+    while queues:
+        for g in list(queues):
+            out.append(queues[g].pop(0))
+            if not queues[g]:
+                del queues[g]
+    return out
 
 
 def _ranked(resp: Response, q_ref: np.ndarray, adr: np.ndarray) -> list[int]:
