@@ -20,12 +20,15 @@ instance, in order:
    recursively, until neighbours are closer than ``eps_rad``; every configuration is checked at
    its segment's stance.
 
-A failure anywhere restarts the sequence from the top (the paper's rule) with fresh random
-draws, until every primitive is planned or the wall-clock cutoff passes; the longest sequence
-found is kept, with what blocked it. The cutoff is checked before every request a primitive
-makes (not only between primitives), so a problem stops within one evaluation of it however
-long its primitives take: on a slow or shared CPU a single primitive (50 samples per inner
-step, interpolation with repairs) can otherwise run for minutes past it.
+Where the waypoints or the path to a destination fail, the step first tries its next feasible
+destination samples (``PlannerSettings.dest_alternatives``; 1 is the paper's rule); any other
+failure restarts the sequence from the top (the paper's rule) with fresh random draws, until
+every primitive is planned, the work budget (``max_attempts``) is spent or the optional
+wall-clock cutoff passes; the longest sequence found is kept, with what blocked it. The cutoff
+is checked before every request a primitive makes (not only between primitives), so a problem
+stops within one evaluation of it however long its primitives take: on a slow or shared CPU a
+single primitive (50 samples per inner step, interpolation with repairs) can otherwise run for
+minutes past it.
 """
 
 from __future__ import annotations
