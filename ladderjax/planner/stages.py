@@ -17,6 +17,7 @@ import numpy as np
 
 from ladderjax.feasibility.check import CheckContext, Reason
 from ladderjax.feasibility.holds import Hold, Limb, Stance, limb_side, stack_stances
+from ladderjax.ladder.geometry import rung_points
 from ladderjax.planner.holdspec import HoldSpec, free_stance, offset, stance_of, to_hold, touching
 from ladderjax.planner.interp import Guide, interpolate
 from ladderjax.planner.protocol import (
@@ -26,10 +27,13 @@ from ladderjax.planner.protocol import (
     Response,
 )
 from ladderjax.planner.settings import PlannerSettings, Problem
+from ladderjax.planner.wrap import legs_around_rungs
 from ladderjax.robot.root import ROOT_POS
 
 # Index of the next primitive's lift stance among a destination's stances (new, landing, lift).
 NEXT_LIFT = 2
+# The blocking constraint of a step whose every feasible destination has a leg around a rung.
+WRAPS_RUNG = "wraps_rung"
 
 
 @dataclass
@@ -375,9 +379,15 @@ def plan_primitive(
     if not ranked and s.weight_shift and len(also) > 1:
         lift_only = resp.evaluated & (resp.failed_stance == NEXT_LIFT)
         ranked = _ranked(resp._replace(feasible=lift_only), seed_q, problem.body_qpos_adr)
+    ranked, wraps = _unwrapped(problem, resp.q, ranked)
     ranked = _round_robin(ranked, dest.alternative)
     if not ranked:
-        raise failure_of(ctx, model, "destination", resp)
+        failure = failure_of(ctx, model, "destination", resp)
+        if wraps:
+            reasons = failure.reasons + Counter({WRAPS_RUNG: len(wraps)})
+            detail = Counter(wraps).most_common(1)[0][0]
+            raise Failure("destination", reasons, f"{WRAPS_RUNG}: {detail}")
+        raise failure
 
     def reach(j_dest: int) -> Generator[Request, Response, Piece]:
         """3-4. Waypoints and paths from ``q_cur`` to destination sample ``j_dest``."""
@@ -456,6 +466,25 @@ def plan_primitive(
         return resp.q[j_dest], new_cur, piece
     assert first is not None
     raise first
+
+
+def _unwrapped(problem: Problem, q: np.ndarray, ranked: list[int]) -> tuple[list[int], list[str]]:
+    """``ranked`` without the destination samples that have a leg around a rung
+    (:mod:`ladderjax.planner.wrap`: no path reaches them), and the first wrap of each sample
+    dropped (``"<leg> / ladder_rung<i>"``)."""
+    model = problem.model
+    data = mujoco.MjData(model)
+    rungs = rung_points(problem.ladder).center_m[:, [0, 2]]
+    kept, wraps = [], []
+    for j in ranked:
+        data.qpos[:] = q[j]
+        mujoco.mj_kinematics(model, data)
+        around = legs_around_rungs(model, data, rungs)
+        if around:
+            wraps.append(around[0])
+        else:
+            kept.append(j)
+    return kept, wraps
 
 
 def _round_robin(ranked: list[int], group: np.ndarray) -> list[int]:

@@ -47,6 +47,7 @@ BLOCKING_CONSTRAINTS: tuple[str, ...] = (
     "self_collision",
     "equilibrium",
     "non_finite",
+    "wraps_rung",  # the planner's: every feasible destination has a leg around a rung
 )
 # A variant's parameters, one float column each, from the variant's own schema.
 VARIANT_COLUMNS: tuple[str, ...] = tuple(p.name for p in VARIANT_PARAMETERS)
