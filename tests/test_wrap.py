@@ -19,6 +19,7 @@ from ladderjax.planner import seed_setup, stages
 from ladderjax.planner.holdspec import HoldSpec
 from ladderjax.planner.sagittal import Search
 from ladderjax.planner.wrap import legs_around_rungs, wrapped
+from ladderjax.report.table import BLOCKING_CONSTRAINTS
 
 LADDER = LadderSpec(incline_deg=75.0, rung_spacing_m=0.25)
 GRID = (9, 14, 14)  # the coarse grid of tests/test_sagittal.py
@@ -67,8 +68,8 @@ def test_the_clearest_place_l_foot_pose_has_the_left_leg_around_rung_1(scene):
     data.qpos[:] = around
     mujoco.mj_kinematics(model, data)
     assert legs_around_rungs(model, data, rungs) == ["left leg / ladder_rung1"]
-    # MuJoCo's own geometry says the same: rung 1 lies between the knee's two links, the
-    # thigh passing above the rung's axis and the shin below it, both in front of the ankle.
+    # MuJoCo's own geometry agrees that the knee is past the rung: more than 5 cm in front of
+    # rung 1's axis, within 5 cm of its height.
     knee = data.xanchor[model.joint("LKP").id]
     rung = data.geom_xpos[model.geom("ladder_rung1").id]
     assert knee[0] > rung[0] + 0.05 and abs(knee[2] - rung[2]) < 0.05
@@ -84,3 +85,5 @@ def test_the_planner_drops_destinations_with_a_leg_around_a_rung(scene):
     kept, wraps = stages._unwrapped(problem, q, [2, 1, 0])  # pyright: ignore[reportArgumentType]
     assert kept == [1]
     assert wraps == ["left leg / ladder_rung1"] * 2
+    # The table knows the constraint, so a row keeps it apart from its detail.
+    assert stages.WRAPS_RUNG in BLOCKING_CONSTRAINTS
