@@ -35,14 +35,13 @@ import numpy as np
 
 from ladderjax.config.grid import load_grid
 from ladderjax.feasibility.holds import Limb
-from ladderjax.ladder.geometry import rung_points
 from ladderjax.ladder.spec import LadderSpec
 from ladderjax.models.scene import scene_spec
 from ladderjax.planner.holdspec import HoldSpec
 from ladderjax.planner.primitives import layout, sequence
 from ladderjax.planner.sagittal import SagittalPose, Search
 from ladderjax.planner.seed_setup import stance_sequence, start_holds, start_qpos
-from ladderjax.planner.wrap import legs_around_rungs
+from ladderjax.planner.wrap import wraps_at
 from ladderjax.robot.names import foot_site
 from ladderjax.variants.apply import apply_variant
 from ladderjax.variants.hardware import HardwareVariant
@@ -61,7 +60,7 @@ class FreeSearch(Search):
         mujoco.mj_kinematics(model, d)
         ankle = d.xanchor[model.joint("LAP").id]
         self.mid_from_site = ankle - d.site(foot_site("L", "mid")).xpos
-        self.rungs_xz = rung_points(ladder).center_m[:, [0, 2]]
+        self.ladder = ladder
 
     def ankle_xz(self, spec: HoldSpec) -> np.ndarray:
         if spec.kind != "rung":
@@ -74,9 +73,7 @@ class FreeSearch(Search):
         pose = super()._pose(stance, ankles, hands, pitch, roll, hips)
         if pose is None:
             return None
-        self.data.qpos[:] = pose.qpos
-        mujoco.mj_kinematics(self.model, self.data)
-        return None if legs_around_rungs(self.model, self.data, self.rungs_xz) else pose
+        return None if wraps_at(self.model, self.ladder, pose.qpos, self.data) else pose
 
 
 def _scene(ladder: LadderSpec, legs: tuple[float, float]) -> mujoco.MjModel:
@@ -103,10 +100,7 @@ def _moved(
 
 
 def _wraps(model: mujoco.MjModel, ladder: LadderSpec, q: np.ndarray) -> bool:
-    d = mujoco.MjData(model)
-    d.qpos[:] = q
-    mujoco.mj_kinematics(model, d)
-    return bool(legs_around_rungs(model, d, rung_points(ladder).center_m[:, [0, 2]]))
+    return bool(wraps_at(model, ladder, q))
 
 
 def main() -> None:

@@ -12,14 +12,14 @@ import numpy as np
 import pytest
 
 from ladderjax.feasibility.holds import Limb
-from ladderjax.ladder.geometry import rung_points
 from ladderjax.ladder.spec import LadderSpec
 from ladderjax.models.scene import scene_spec
 from ladderjax.planner import seed_setup, stages
 from ladderjax.planner.holdspec import HoldSpec
+from ladderjax.planner.plan import PrimitiveStatus
 from ladderjax.planner.sagittal import Search
-from ladderjax.planner.wrap import legs_around_rungs, wrapped
-from ladderjax.report.table import BLOCKING_CONSTRAINTS
+from ladderjax.planner.wrap import wrapped, wraps_at
+from ladderjax.sweep.rows import blocking_columns, rejected_columns
 
 LADDER = LadderSpec(incline_deg=75.0, rung_spacing_m=0.25)
 GRID = (9, 14, 14)  # the coarse grid of tests/test_sagittal.py
@@ -63,19 +63,14 @@ def scene() -> tuple[mujoco.MjModel, np.ndarray, np.ndarray]:
 
 def test_the_clearest_place_l_foot_pose_has_the_left_leg_around_rung_1(scene):
     model, q0, around = scene
-    rungs = rung_points(LADDER).center_m[:, [0, 2]]
     data = mujoco.MjData(model)
-    data.qpos[:] = around
-    mujoco.mj_kinematics(model, data)
-    assert legs_around_rungs(model, data, rungs) == ["left leg / ladder_rung1"]
+    assert wraps_at(model, LADDER, around, data) == ["left leg / ladder_rung1"]
     # MuJoCo's own geometry agrees that the knee is past the rung: more than 5 cm in front of
     # rung 1's axis, within 5 cm of its height.
     knee = data.xanchor[model.joint("LKP").id]
     rung = data.geom_xpos[model.geom("ladder_rung1").id]
     assert knee[0] > rung[0] + 0.05 and abs(knee[2] - rung[2]) < 0.05
-    data.qpos[:] = q0
-    mujoco.mj_kinematics(model, data)
-    assert legs_around_rungs(model, data, rungs) == []
+    assert wraps_at(model, LADDER, q0) == []
 
 
 def test_the_planner_drops_destinations_with_a_leg_around_a_rung(scene):
@@ -85,5 +80,23 @@ def test_the_planner_drops_destinations_with_a_leg_around_a_rung(scene):
     kept, wraps = stages._unwrapped(problem, q, [2, 1, 0])  # pyright: ignore[reportArgumentType]
     assert kept == [1]
     assert wraps == ["left leg / ladder_rung1"] * 2
-    # The table knows the constraint, so a row keeps it apart from its detail.
-    assert stages.WRAPS_RUNG in BLOCKING_CONSTRAINTS
+
+
+def test_a_step_blocked_by_a_wrap_keeps_its_constraint_and_counts_in_the_row():
+    # The failure as plan_primitive raises it (destination, wraps counted with the check's
+    # reasons), through the plan's status, into the table's columns.
+    status = PrimitiveStatus(
+        name="placeLFoot",
+        cycle=0,
+        state="failed",
+        stage="destination",
+        blocking=f"{stages.WRAPS_RUNG}: left leg / ladder_rung1",
+        reasons={"contact": 24, stages.WRAPS_RUNG: 15},
+    )
+    cols = blocking_columns(status)
+    assert cols["blocking_constraint"] == stages.WRAPS_RUNG
+    assert cols["blocking_detail"] == "left leg / ladder_rung1"
+    assert cols["blocking_stage"] == "destination"
+    rejected = rejected_columns(status)
+    assert rejected[f"rejected_{stages.WRAPS_RUNG}"] == 15
+    assert rejected["rejected_contact"] == 24

@@ -17,7 +17,6 @@ import numpy as np
 
 from ladderjax.feasibility.check import CheckContext, Reason
 from ladderjax.feasibility.holds import Hold, Limb, Stance, limb_side, stack_stances
-from ladderjax.ladder.geometry import rung_points
 from ladderjax.planner.holdspec import HoldSpec, free_stance, offset, stance_of, to_hold, touching
 from ladderjax.planner.interp import Guide, interpolate
 from ladderjax.planner.protocol import (
@@ -27,7 +26,7 @@ from ladderjax.planner.protocol import (
     Response,
 )
 from ladderjax.planner.settings import PlannerSettings, Problem
-from ladderjax.planner.wrap import legs_around_rungs
+from ladderjax.planner.wrap import wraps_at
 from ladderjax.robot.root import ROOT_POS
 
 # Index of the next primitive's lift stance among a destination's stances (new, landing, lift).
@@ -472,14 +471,10 @@ def _unwrapped(problem: Problem, q: np.ndarray, ranked: list[int]) -> tuple[list
     """``ranked`` without the destination samples that have a leg around a rung
     (:mod:`ladderjax.planner.wrap`: no path reaches them), and the first wrap of each sample
     dropped (``"<leg> / ladder_rung<i>"``)."""
-    model = problem.model
-    data = mujoco.MjData(model)
-    rungs = rung_points(problem.ladder).center_m[:, [0, 2]]
+    data = mujoco.MjData(problem.model)
     kept, wraps = [], []
     for j in ranked:
-        data.qpos[:] = q[j]
-        mujoco.mj_kinematics(model, data)
-        around = legs_around_rungs(model, data, rungs)
+        around = wraps_at(problem.model, problem.ladder, q[j], data)
         if around:
             wraps.append(around[0])
         else:

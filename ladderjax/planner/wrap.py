@@ -17,6 +17,8 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
+from ladderjax.ladder.geometry import rung_points
+from ladderjax.ladder.spec import LadderSpec
 from ladderjax.robot.names import Side
 
 LEG_JOINTS = ("HP", "KP", "AP")  # hip pitch, knee, ankle pitch: the triangle's corners
@@ -63,3 +65,22 @@ def legs_around_rungs(model: mujoco.MjModel, data: mujoco.MjData, rung_xz: np.nd
         for i in np.flatnonzero(wrapped(hip, knee, ankle, rung_xz)):
             out.append(f"{name} leg / ladder_rung{i}")
     return out
+
+
+def rungs_xz(ladder: LadderSpec) -> np.ndarray:
+    """(r, 2) the rung axes (world x, z) of ``ladder``."""
+    return rung_points(ladder).center_m[:, [0, 2]]
+
+
+def wraps_at(
+    model: mujoco.MjModel,
+    ladder: LadderSpec,
+    qpos: np.ndarray,
+    data: mujoco.MjData | None = None,
+) -> list[str]:
+    """:func:`legs_around_rungs` at configuration ``qpos`` of ``model`` (a scene of ``ladder``);
+    ``data`` (scratch, overwritten) saves an allocation when called in a loop."""
+    d = mujoco.MjData(model) if data is None else data
+    d.qpos[:] = qpos
+    mujoco.mj_kinematics(model, d)
+    return legs_around_rungs(model, d, rungs_xz(ladder))
