@@ -32,12 +32,17 @@ if TYPE_CHECKING:
 
 DEFAULT_VARIANTS = Path("configs/hardware.yaml")
 DEFAULT_LADDERS = Path("sweeps/default.yaml")
-# The default sweep's planner settings: small, so that it finishes in minutes on a 2-core CPU
-# (the paper's are 50 samples and a 60 s cutoff).
-SWEEP_SAMPLES = 8
+# The default sweep's planner settings: the paper's 50 samples, sequential mode (the paper's, and
+# the fast one on a CPU), a budget of 6 restarts, so that it finishes in minutes on a 2-core CPU
+# (README, "Set-up").
+SWEEP_SAMPLES = 50
 SWEEP_TIME_LIMIT_S = None  # no wall-clock cutoff: --max-attempts is the budget
-SWEEP_MAX_ATTEMPTS = 2
+SWEEP_MAX_ATTEMPTS = 6
+SWEEP_MODE = "sequential"
 SWEEP_BATCH = 32
+# Chunks: in batched mode a chunk's problems share the engine's calls; in sequential mode they
+# are planned one after another anyway, so one problem per chunk (work spreads over --workers).
+SWEEP_CHUNK = {"batched": 4, "sequential": 1}
 PLAN_BATCH = 64
 
 
@@ -146,10 +151,11 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         raise field_error(
             ConfigError, "--variant", args.variant, f"one of {names}", str(args.variants)
         )
-    import jax
+    from ladderjax.sweep.launch import configure_jax
 
-    # The equilibrium LP runs in float64 (set here, in the command, not at import time).
-    jax.config.update("jax_enable_x64", True)
+    # float64 for the equilibrium LP and the persistent compilation cache, as for a sweep (set
+    # here, in the command, not at import time).
+    configure_jax(None)
     from ladderjax.planner.plan import save_plan
     from ladderjax.planner.run import build_setup, plan_all
 
@@ -298,7 +304,7 @@ def _print_sweep(result: SweepResult) -> None:
 def _cmd_sweep(args: argparse.Namespace) -> int:
     from ladderjax.physics import PhysicsSettings
     from ladderjax.sweep import (
-        PAPER_VARIANTS,
+        DEFAULT_SWEEP_VARIANTS,
         Execution,
         ProgressBar,
         SweepFiles,
@@ -307,11 +313,13 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         load_sweep,
     )
     from ladderjax.sweep.devices import parse_devices
+    from ladderjax.sweep.execution import parse_workers
 
     _check_validate_flags(args)
     execution = Execution(
         backend=args.backend,
-        chunk=args.chunk,
+        chunk=SWEEP_CHUNK[args.mode] if args.chunk is None else args.chunk,
+        workers=parse_workers(args.workers),
         window=args.window,
         batch=_batch(args, SWEEP_BATCH),
         platform=args.device,
@@ -329,7 +337,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     variants_file = DEFAULT_VARIANTS if args.variants is None else args.variants
     names = args.variant
     if names is None and args.variants is None:
-        names = list(PAPER_VARIANTS)
+        names = list(DEFAULT_SWEEP_VARIANTS)
     spec = load_sweep(
         variants_file, args.ladders, names, range(args.seeds), settings, args.mode, physics
     )
@@ -354,14 +362,14 @@ def _cmd_seeds(args: argparse.Namespace) -> int:
     from ladderjax.planner import seed_cache
     from ladderjax.planner.seed_sets import seed_sets
     from ladderjax.planner.settings import PlannerSettings
-    from ladderjax.sweep import PAPER_VARIANTS, load_sweep
+    from ladderjax.sweep import DEFAULT_SWEEP_VARIANTS, load_sweep
 
     _check_at_least([("--rungs", args.rungs, 0), ("--workers", args.workers, 1)])
     settings = PlannerSettings(rungs=args.rungs)
     variants_file = DEFAULT_VARIANTS if args.variants is None else args.variants
     names = args.variant
     if names is None and args.variants is None:
-        names = list(PAPER_VARIANTS)
+        names = list(DEFAULT_SWEEP_VARIANTS)
     spec = load_sweep(variants_file, args.ladders, names, (0,), settings)
     folder = args.cache if args.cache is not None else seed_cache.default_dir()
     if folder is None:
@@ -465,10 +473,11 @@ def build_parser() -> argparse.ArgumentParser:
         description=(
             "Plan every (hardware variant, ladder, seed) and write OUT/results.parquet and "
             ".csv (one row per problem), the plans and OUT/resolved_config.json. With no "
-            "arguments: the embedded default, sweeps/default.yaml (4 ladders) x the paper's 4 "
-            "variants of configs/hardware.yaml (stock, legpitch+10, knees-1.5cm, "
-            "legpitch+10_knees-1.5cm), 1 seed, 8 samples, 2 attempts, no wall-clock cutoff "
-            "(its seed sets ship with the package). Rows are committed chunk by chunk; "
+            "arguments: the embedded default, sweeps/default.yaml (4 ladders) x 2 variants of "
+            "configs/hardware.yaml (stock and legpitch+10_knees-1.5cm, the paper's modified "
+            "robot), 1 seed, sequential mode, 50 samples, 6 attempts, no wall-clock cutoff, "
+            "one worker process per core up to 4 (its seed sets ship with the package). Rows "
+            "are committed chunk by chunk; "
             "--resume continues a killed sweep. --validate also rolls every plan out in "
             "physics and adds the physics_* columns (primitives completed in physics ...)."
         ),
@@ -477,15 +486,16 @@ def build_parser() -> argparse.ArgumentParser:
         "--variants",
         type=Path,
         default=None,
-        help=f"hardware variants YAML (default {DEFAULT_VARIANTS}, its 4 paper variants)",
+        help=f"hardware variants YAML (default {DEFAULT_VARIANTS}: its stock and "
+        "legpitch+10_knees-1.5cm variants)",
     )
     p.add_argument(
         "--variant",
         action="append",
         default=None,
         metavar="NAME",
-        help="run this variant (repeatable; default: every variant of --variants, or the 4 "
-        "paper variants when --variants is not given)",
+        help="run this variant (repeatable; default: every variant of --variants, or stock and "
+        "legpitch+10_knees-1.5cm when --variants is not given)",
     )
     p.add_argument("--ladders", type=Path, default=DEFAULT_LADDERS, help="ladder grid YAML")
     p.add_argument("--out", type=Path, default=Path("runs/default"), help="results folder")
@@ -499,8 +509,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--chunk",
         type=int,
-        default=4,
-        help="problems planned and saved together (default %(default)s)",
+        default=None,
+        help="problems planned and saved together (default: 4 in batched mode, 1 in sequential)",
+    )
+    p.add_argument(
+        "--workers",
+        default="auto",
+        metavar="auto|N",
+        help="local worker processes planning chunks at once (default auto: in sequential mode "
+        "on a CPU one per core, at most 4 and at most one per problem; else 1). Rows do not "
+        "depend on it",
     )
     p.add_argument(
         "--window",
@@ -572,10 +590,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--mode",
         choices=["batched", "sequential"],
-        default="batched",
-        help="batched: a chunk's problems in lockstep, every sample of a step in one call "
-        "(default); sequential: one sample at a time, problem after problem, each with its own "
-        "cutoff (the paper's way; for CPUs)",
+        default=SWEEP_MODE,
+        help="batched: a chunk's problems in lockstep, every sample of a step in one call (for "
+        "GPUs); sequential: one sample at a time, problem after problem (the paper's way; for "
+        "CPUs; default %(default)s). The rows depend on it",
     )
     p.add_argument(
         "--backend",
@@ -618,7 +636,8 @@ def build_parser() -> argparse.ArgumentParser:
         "--variants",
         type=Path,
         default=None,
-        help=f"hardware variants YAML (default {DEFAULT_VARIANTS}, its 4 paper variants)",
+        help=f"hardware variants YAML (default {DEFAULT_VARIANTS}: its stock and "
+        "legpitch+10_knees-1.5cm variants)",
     )
     p.add_argument("--variant", action="append", default=None, metavar="NAME", help="as for sweep")
     p.add_argument("--ladders", type=Path, default=DEFAULT_LADDERS, help="ladder grid YAML")

@@ -81,12 +81,12 @@ def bundled_seeds_missing() -> int:
     from ladderjax.cli import DEFAULT_LADDERS
     from ladderjax.config import load_grid, load_hardware, variants_by_name
     from ladderjax.planner.seed_sets import set_keys
-    from ladderjax.sweep import PAPER_VARIANTS
+    from ladderjax.sweep import DEFAULT_SWEEP_VARIANTS
 
     root = Path(__file__).resolve().parents[1]
     ladders = load_grid(root / DEFAULT_LADDERS).ladders()
     hardware = load_hardware(root / "configs" / "hardware.yaml")
-    variants = variants_by_name(hardware, list(PAPER_VARIANTS))
+    variants = variants_by_name(hardware, list(DEFAULT_SWEEP_VARIANTS))
     keys = [
         seed_cache.entry_key(ladders[li], legs, 1) for li, legs in set_keys(len(ladders), variants)
     ]

@@ -13,7 +13,10 @@ from ladderjax.planner.settings import PlannerSettings
 
 GRID_YAML = "base: {n_rungs: 6}\nincline_deg: [90]\nrung_spacing_m: [0.30, 0.35]\n"
 HARDWARE_YAML = "variants:\n  - name: stock\n  - name: legpitch+10\n    leg_pitch_extra_deg: 10.0\n"
-TINY = ("--samples", "4", "--rungs", "0", "--max-attempts", "1", "--time-limit", "900")
+TINY = (
+    *("--mode", "batched", "--samples", "4", "--rungs", "0", "--max-attempts", "1"),
+    *("--time-limit", "900"),
+)
 TINY_SETTINGS = PlannerSettings(n_samples=4, time_limit_s=900.0, rungs=0, max_attempts=1)
 TIMING_COLUMNS = ["plan_time_s"]
 

@@ -17,11 +17,11 @@ from ladderjax.sweep import spec as sweep_spec
 @pytest.mark.parametrize(
     ("flags", "mode", "batch"),
     [
-        ([], "batched", cli.SWEEP_BATCH),
+        ([], "sequential", 1),
         (["--mode", "batched"], "batched", cli.SWEEP_BATCH),
         (["--mode", "sequential"], "sequential", 1),
         (["--mode", "sequential", "--batch", "8"], "sequential", 8),
-        (["--batch", "16"], "batched", 16),
+        (["--mode", "batched", "--batch", "16"], "batched", 16),
     ],
 )
 def test_mode_flag_reaches_the_sweep(
@@ -36,7 +36,8 @@ def test_mode_flag_reaches_the_sweep(
     monkeypatch.setattr(GridPlanner, "__call__", fake_plan)
     out = tmp_path / "out"
     with pytest.raises(SystemExit):
-        cli.main(["sweep", *flags, "--out", str(out), "--device", "cpu"])
+        # One worker: this process's (patched) planner plans, not a spawned worker's.
+        cli.main(["sweep", *flags, "--workers", "1", "--out", str(out), "--device", "cpu"])
     ((spec, planner_batch),) = seen
     assert spec.mode == mode and planner_batch == batch
     assert sweep_spec.sweep_inputs(spec)["mode"] == mode
@@ -44,6 +45,9 @@ def test_mode_flag_reaches_the_sweep(
     assert config["inputs"]["mode"] == mode
     assert config["execution"]["batch"] == batch
     assert config["execution"]["device"] == "cpu" and config["execution"]["backend"] == "local"
+    assert config["execution"]["workers"] == 1
+    # A chunk per problem in sequential mode (they are planned one after another anyway).
+    assert config["execution"]["chunk"] == (1 if mode == "sequential" else 4)
 
 
 def test_unknown_mode_is_refused(capsys) -> None:

@@ -16,6 +16,10 @@ so rows are deterministic); the reference is the local backend on one device:
 - a Ray worker killed (SIGKILL) in the middle of a chunk: Ray reruns the chunk, the final table
   equals the reference with no row lost or duplicated; a rerun of a chunk whose rows a dead
   attempt had committed plans and commits nothing;
+- local worker processes (``--workers 2``, one problem per chunk): the same table, plans and
+  progress bar; a worker process killed (SIGKILL) in the middle of a sweep stops it with one
+  error naming ``--resume``, and the resume ends with the reference table, no row lost or
+  duplicated;
 - bad ``--devices`` / Ray flags are one-line errors, and so is ``--backend ray`` without Ray.
 """
 
@@ -38,10 +42,12 @@ from sweep_inputs import TIMING_COLUMNS, TINY_SETTINGS, write_inputs
 from ladderjax.cli import main
 from ladderjax.planner.plan import Plan, load_plan
 from ladderjax.report.table import read_results
-from ladderjax.sweep import SweepProblem, load_sweep
+from ladderjax.sweep import Execution, SweepProblem, drive, load_sweep
 from ladderjax.sweep.devices import cpu_device_limit
-from ladderjax.sweep.ray_backend import ChunkJob, run_chunk, run_sweep_ray
+from ladderjax.sweep.processes import ProcessExecutor, WorkerDied
+from ladderjax.sweep.ray_backend import run_sweep_ray
 from ladderjax.sweep.store import chunk_path, committed_rows, plan_relpath
+from ladderjax.sweep.worker import ChunkJob, run_chunk
 
 TINY = (*sweep_inputs.TINY, "--batch", "16", "--seeds", "1", "--device", "cpu")
 N_ROWS = 4  # 2 variants x 2 ladders x 1 seed
@@ -80,6 +86,19 @@ def assert_same_plans(folder: Path, reference: Path) -> None:
         got, ref = load_plan(folder / str(path)), load_plan(reference / str(path))
         np.testing.assert_allclose(got.qpos, ref.qpos, rtol=0, atol=1e-9, err_msg=str(path))
         assert [p.state for p in got.primitives] == [p.state for p in ref.primitives]
+
+
+def assert_same_sweep(folder: Path, reference: Path, chunk: int) -> None:
+    """The reference's table (timing aside) and plans, committed in keyed chunks of ``chunk``
+    problems (those of a Ray task or a worker process)."""
+    pd.testing.assert_frame_equal(
+        untimed(read_results(folder / "results.parquet")),
+        untimed(read_results(reference / "results.parquet")),
+    )
+    assert_same_plans(folder, reference)
+    assert sorted(p.name for p in (folder / "chunks").iterdir()) == [
+        f"chunk-p{i:05d}.parquet" for i in range(0, N_ROWS, chunk)
+    ]
 
 
 # --- local devices -------------------------------------------------------------------------------
@@ -242,14 +261,7 @@ def test_ray_sweep_from_the_command_line_equals_the_local_one(
     capsys.readouterr()
     assert main(sweep_args(inputs, out, "--backend", "ray", "--chunk", "2")) == 0
     printed = capsys.readouterr()
-    pd.testing.assert_frame_equal(
-        untimed(read_results(out / "results.parquet")),
-        untimed(read_results(reference / "results.parquet")),
-    )
-    assert_same_plans(out, reference)
-    assert sorted(p.name for p in (out / "chunks").iterdir()) == [
-        f"chunk-p{i:05d}.parquet" for i in range(0, N_ROWS, 2)
-    ]
+    assert_same_sweep(out, reference, chunk=2)
     assert execution(out)["backend"] == "ray"
     # The same progress bar as a local sweep: a line at the start and one per task.
     lines = [line for line in printed.err.splitlines() if " problems " in line]
@@ -310,3 +322,44 @@ def test_killed_ray_worker_reruns_its_chunk_with_no_row_lost_or_duplicated(
     done = run_chunk(spec, job)
     assert (done.files, done.n_planned) == ((), 0)
     assert sorted(p.name for p in (out / "chunks").iterdir()) == before
+
+
+# --- local worker processes ----------------------------------------------------------------------
+
+
+@pytest.mark.slow
+def test_worker_processes_sweep_equals_the_local_one(
+    reference: Path, inputs: Path, tmp_path: Path, capsys
+) -> None:
+    out = tmp_path / "workers"
+    capsys.readouterr()
+    assert main(sweep_args(inputs, out, "--workers", "2", "--chunk", "1")) == 0
+    printed = capsys.readouterr()
+    assert_same_sweep(out, reference, chunk=1)
+    assert execution(out)["workers"] == 2
+    lines = [line for line in printed.err.splitlines() if " problems " in line]
+    assert len(lines) == 1 + N_ROWS and "worker processes" in lines[0] and "pid" in lines[-1]
+
+
+def test_a_dead_worker_process_stops_the_sweep_and_the_resume_finishes_it(
+    reference: Path, inputs: Path, tmp_path: Path
+) -> None:
+    spec = load_sweep(inputs / "hw.yaml", inputs / "grid.yaml", None, (0,), TINY_SETTINGS)
+    hooks = tmp_path / "hooks"
+    hooks.mkdir()
+    out = tmp_path / "killed"
+    stub = KillOnce(reference, spec, 2, hooks)  # the worker planning problem 2 dies (once)
+    with pytest.raises(WorkerDied, match="--resume continues"):
+        drive(spec, out, ProcessExecutor(spec, out, Execution(chunk=1, workers=2), stub), 1)
+    assert (hooks / "killed").is_file()
+    kept = committed_rows(out)
+    assert kept is None or len(kept) < N_ROWS
+    executor = ProcessExecutor(spec, out, Execution(chunk=1, workers=2), stub)
+    result = drive(spec, out, executor, 1, resume=True)
+    assert result.n_rows == N_ROWS and result.n_planned + result.n_resumed == N_ROWS
+    rows = committed_rows(out)
+    assert rows is not None and len(rows) == N_ROWS  # no row twice, none lost
+    pd.testing.assert_frame_equal(
+        untimed(read_results(result.results_parquet)),
+        untimed(read_results(reference / "results.parquet")),
+    )

@@ -25,11 +25,13 @@ from .local import LocalExecutor as LocalExecutor
 from .local import run_sweep as run_sweep
 from .physics import SweepPhysics as SweepPhysics
 from .physics import validate_chunk as validate_chunk
+from .processes import ProcessExecutor as ProcessExecutor
 from .progress import ProgressBar as ProgressBar
 from .progress import SweepProgress as SweepProgress
 from .ray_backend import RayExecutor as RayExecutor
 from .ray_backend import run_sweep_ray as run_sweep_ray
 from .rows import result_row as result_row
+from .spec import DEFAULT_SWEEP_VARIANTS as DEFAULT_SWEEP_VARIANTS
 from .spec import PAPER_VARIANTS as PAPER_VARIANTS
 from .spec import SweepProblem as SweepProblem
 from .spec import SweepSpec as SweepSpec

@@ -18,6 +18,10 @@ from ladderjax.sweep.devices import ALL, DeviceChoice
 from ladderjax.sweep.spec import SweepSpec
 
 Backend = Literal["local", "ray"]
+Workers = int | Literal["auto"]
+AUTO = "auto"
+# ``--workers auto``'s ceiling: each worker holds the grid's models and compiled programs (~2 GB).
+MAX_AUTO_WORKERS = 4
 Platform = Literal["cpu", "gpu"]
 BACKENDS: tuple[Backend, ...] = ("local", "ray")
 PLATFORMS: tuple[Platform, ...] = ("cpu", "gpu")
@@ -38,6 +42,10 @@ class Execution:
         chunk: Problems planned together and committed as one file (at the start: out of
             memory halves it, :mod:`ladderjax.sweep.driver`).
         batch: Samples per compiled call of the planner's engine.
+        workers: Local worker processes planning chunks at once (local backend; 1: this
+            process, :mod:`ladderjax.sweep.processes`), or ``"auto"`` (:func:`auto_workers`,
+            resolved by the launcher). Each builds the grid and compiles; rows do not depend
+            on it.
         window: Chunks planned at once in one stream of engine rounds (local backend, batched
             mode; :mod:`ladderjax.sweep.continuous`): a finished problem's place in the
             rounds goes to the next chunk's problems. 1: one chunk at a time, in lockstep.
@@ -60,6 +68,7 @@ class Execution:
     backend: Backend = "local"
     chunk: int = 8
     batch: int = 64
+    workers: Workers = 1
     window: int = 1
     platform: Platform | None = None
     devices: DeviceChoice = ALL
@@ -77,6 +86,12 @@ class Execution:
         _check_int("--chunk", self.chunk, 1)
         _check_int("--batch", self.batch, 1)
         _check_int("--window", self.window, 1)
+        if self.workers != AUTO:
+            _check_int("--workers", self.workers, 1)
+            if self.workers > 1 and self.backend != "local":
+                raise field_error(ConfigError, "--workers", self.workers, "1 with --backend ray")
+            if self.workers > 1 and self.window > 1:
+                raise field_error(ConfigError, "--workers", self.workers, "1 with --window > 1")
         if self.window > 1 and self.backend != "local":
             raise field_error(ConfigError, "--window", self.window, "1 with --backend ray")
         if self.devices != ALL:
@@ -97,6 +112,38 @@ class Execution:
                 raise field_error(ConfigError, flag, value, "a number >= 0")  # NaN too
         _check_int("max_retries", self.max_retries, 0)
 
+    @property
+    def n_workers(self) -> int:
+        """``workers`` once resolved (``"auto"`` is resolved by the launcher: 1 until then)."""
+        return 1 if self.workers == AUTO else int(self.workers)
+
+
+def parse_workers(text: str | int) -> Workers:
+    """``--workers``: ``"auto"`` or a count (checked by :class:`Execution`).
+
+    Raises:
+        ConfigError: Neither (one line naming ``--workers``).
+    """
+    if text == AUTO or isinstance(text, int):
+        return text
+    try:
+        return int(text)
+    except ValueError:
+        raise field_error(ConfigError, "--workers", text, "'auto' or an integer >= 1") from None
+
+
+def auto_workers(execution: Execution, spec: SweepSpec, default_backend: str, cores: int) -> int:
+    """``--workers auto``: one worker process per core (at most :data:`MAX_AUTO_WORKERS` and one
+    per problem) for the local backend in sequential mode on JAX's CPU backend, where one
+    problem keeps about one core busy; 1 otherwise (a batched sweep fills the device from one
+    process, and several processes would each claim a GPU's memory)."""
+    if execution.backend != "local" or execution.window > 1 or spec.mode != "sequential":
+        return 1
+    if default_backend != "cpu":
+        return 1
+    n_problems = len(spec.variants) * len(spec.ladders) * len(spec.seeds)
+    return max(1, min(cores, MAX_AUTO_WORKERS, n_problems))
+
 
 def execution_record(execution: Execution, spec: SweepSpec) -> dict[str, Any]:
     """The ``execution`` entry of the resolved config: chunk, batch, device, backend, devices,
@@ -109,6 +156,7 @@ def execution_record(execution: Execution, spec: SweepSpec) -> dict[str, Any]:
         "chunk": execution.chunk,
         "batch": execution.batch,
         "window": execution.window,
+        "workers": execution.workers,
         "device": execution.platform,
         "backend": execution.backend,
         "devices": execution.devices,

@@ -9,8 +9,10 @@
   choice and records how many; the Ray backend records the choice (each worker picks its own);
 - the physics threads of ``--validate`` default to the CPU cores;
 - the resolved config's record: the input files and :func:`execution_record`;
+- ``--workers auto`` resolved (:func:`ladderjax.sweep.execution.auto_workers`);
 - then the driver on the backend's executor (:func:`ladderjax.sweep.local.run_sweep`'s
-  :class:`~ladderjax.sweep.local.LocalExecutor`, or
+  :class:`~ladderjax.sweep.local.LocalExecutor`, with several workers the
+  :class:`~ladderjax.sweep.processes.ProcessExecutor`, or
   :class:`~ladderjax.sweep.ray_backend.RayExecutor`).
 """
 
@@ -26,9 +28,10 @@ from ladderjax.errors import ConfigError, field_error
 from ladderjax.sweep.continuous import ContinuousExecutor
 from ladderjax.sweep.devices import cpu_cores, select_devices
 from ladderjax.sweep.driver import Executor, SweepResult, drive
-from ladderjax.sweep.execution import Execution, Platform, execution_record
+from ladderjax.sweep.execution import AUTO, Execution, Platform, auto_workers, execution_record
 from ladderjax.sweep.grid_planner import GridPlanner
 from ladderjax.sweep.local import LocalExecutor
+from ladderjax.sweep.processes import ProcessExecutor
 from ladderjax.sweep.progress import SweepProgress
 from ladderjax.sweep.ray_backend import RayExecutor
 from ladderjax.sweep.spec import SweepSpec
@@ -115,11 +118,19 @@ def launch_sweep(
         WorkerError: A Ray worker kept dying.
     """
     configure_jax(execution.platform)
+    if execution.workers == AUTO:
+        import jax
+
+        n = auto_workers(execution, spec, jax.default_backend(), cpu_cores())
+        execution = dataclasses.replace(execution, workers=n)
     if spec.physics is not None and execution.physics_threads is None:
         execution = dataclasses.replace(execution, physics_threads=cpu_cores())
     threads = 1 if execution.physics_threads is None else execution.physics_threads
     executor: Executor
-    if execution.backend == "local":
+    if execution.backend == "local" and execution.n_workers > 1:
+        executor = ProcessExecutor(spec, out, execution)
+        where = f"{execution.n_workers} worker processes"
+    elif execution.backend == "local":
         devices = select_devices(execution.devices)
         execution = dataclasses.replace(execution, devices=len(devices))
         planner = GridPlanner(spec, execution.batch, devices)

@@ -33,36 +33,26 @@ not need it.
 
 from __future__ import annotations
 
-import json
 import logging
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from types import TracebackType
-from typing import TYPE_CHECKING, Any, NamedTuple
-
-import jax
+from typing import TYPE_CHECKING, Any
 
 from ladderjax.errors import ConfigError, LadderjaxError, field_error
-from ladderjax.sweep.chunk import ChunkOutcome, plan_and_commit
-from ladderjax.sweep.devices import ALL, DeviceChoice, select_devices
+from ladderjax.sweep.chunk import ChunkOutcome
+from ladderjax.sweep.devices import ALL, DeviceChoice
 from ladderjax.sweep.driver import Chunk, SweepResult, drive
 from ladderjax.sweep.execution import MAX_RETRIES, Execution, execution_record
-from ladderjax.sweep.grid_planner import GridPlanner, PlanChunk
+from ladderjax.sweep.grid_planner import PlanChunk
 from ladderjax.sweep.progress import SweepProgress
-from ladderjax.sweep.spec import SweepProblem, SweepSpec, sweep_inputs
+from ladderjax.sweep.spec import SweepProblem, SweepSpec
+from ladderjax.sweep.worker import ChunkJob, jax_settings, run_chunk
 
 if TYPE_CHECKING:
-    from jaxlib._jax import Device  # jax.Device, as a type
+    pass  # jax.Device, as a type
 
 log = logging.getLogger(__name__)
-
-# JAX settings copied from the driver into every task (they decide precision, platform, cache).
-JAX_SETTINGS = (
-    "jax_enable_x64",
-    "jax_platforms",
-    "jax_compilation_cache_dir",
-    "jax_persistent_cache_min_compile_time_secs",
-)
 
 
 class WorkerError(LadderjaxError, RuntimeError):
@@ -85,65 +75,6 @@ def import_ray() -> Any:
             "'local', or Ray installed: pip install 'ladderjax[ray]'",
         ) from None
     return ray
-
-
-class ChunkJob(NamedTuple):
-    """What one task needs besides the spec.
-
-    Attributes:
-        out: The results folder (a path every node reaches).
-        chunk: The chunk's problems (one seed).
-        batch: Samples per compiled call of the planner's engine.
-        physics_threads: Threads of the MuJoCo C rollout pool (with ``spec.physics``).
-        devices: The worker's local devices to shard over.
-        jax_settings: The driver's JAX settings (:data:`JAX_SETTINGS`).
-        planner: Plans a chunk (``None``: the worker's :class:`GridPlanner`).
-    """
-
-    out: str
-    chunk: tuple[SweepProblem, ...]
-    batch: int
-    physics_threads: int
-    devices: DeviceChoice
-    jax_settings: Mapping[str, Any]
-    planner: PlanChunk | None = None
-
-
-# One grid planner per worker process (the last sweep it served): a worker compiles once.
-_PLANNER: dict[str, GridPlanner] = {}
-
-
-def _apply_jax_settings(values: Mapping[str, Any]) -> None:
-    for name, value in values.items():
-        if getattr(jax.config, name) != value:
-            jax.config.update(name, value)
-
-
-def _grid_planner(spec: SweepSpec, batch: int, devices: Sequence[Device]) -> GridPlanner:
-    key = json.dumps(
-        [sweep_inputs(spec), batch, [d.id for d in devices]], sort_keys=True, default=str
-    )
-    if key not in _PLANNER:
-        _PLANNER.clear()
-        _PLANNER[key] = GridPlanner(spec, batch, devices)
-    return _PLANNER[key]
-
-
-def run_chunk(spec: SweepSpec, job: ChunkJob) -> ChunkOutcome:
-    """One task (on a worker): plan the chunk's problems not committed yet, commit them keyed.
-
-    Args:
-        spec: The sweep.
-        job: The chunk and how to run it.
-
-    Returns:
-        What was committed, or that planning ran out of device memory (nothing committed).
-    """
-    _apply_jax_settings(job.jax_settings)
-    devices = select_devices(job.devices)
-    planner = job.planner or _grid_planner(spec, job.batch, devices)
-    out = Path(job.out)
-    return plan_and_commit(spec, out, job.chunk, planner, job.physics_threads, devices, keyed=True)
 
 
 def _cause(error: BaseException) -> BaseException:
@@ -230,7 +161,7 @@ class RayExecutor:
             max_retries=ex.max_retries,
             retry_exceptions=False,
         )
-        self._jax_settings = {name: getattr(jax.config, name) for name in JAX_SETTINGS}
+        self._jax_settings = jax_settings()
         self._spec_ref = ray.put(self.spec)
         return self
 

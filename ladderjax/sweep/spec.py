@@ -27,13 +27,16 @@ from ladderjax.planner.settings import PlannerSettings
 from ladderjax.sweep.physics import SweepPhysics, physics_inputs
 from ladderjax.variants.hardware import HardwareVariant
 
-# The paper's hardware variants (configs/hardware.yaml): the default sweep runs these four.
+# The paper's hardware variants (configs/hardware.yaml).
 PAPER_VARIANTS: tuple[str, ...] = (
     "stock",
     "legpitch+10",
     "knees-1.5cm",
     "legpitch+10_knees-1.5cm",
 )
+# The default sweep's (``ladderjax sweep`` without --variants): the stock robot and the paper's
+# modified one (leg pitch +10 deg and shins 1.5 cm thinner), the paper's comparison.
+DEFAULT_SWEEP_VARIANTS: tuple[str, ...] = ("stock", "legpitch+10_knees-1.5cm")
 
 
 def _bad(field: str, value: object, allowed: str) -> ConfigError:
