@@ -49,6 +49,10 @@ def tiny_spec(inputs: Path, physics: SweepPhysics | None = None) -> SweepSpec:
         ),
         ({"backend": "ray", "task_gpus": float("nan")}, "--task-gpus = nan"),
         ({"backend": "ray", "max_retries": -1}, "max_retries = -1"),
+        ({"workers": 0}, "--workers = 0 is not allowed; expected an integer >= 1"),
+        ({"workers": "many"}, "--workers = 'many'"),
+        ({"backend": "ray", "workers": 2}, "--workers = 2 is not allowed; expected 1 with --back"),
+        ({"window": 2, "workers": 2}, "--workers = 2 is not allowed; expected 1 with --window"),
     ],
 )
 def test_bad_execution_is_one_line_naming_the_flag(fields: dict, words: str) -> None:
@@ -64,11 +68,13 @@ def test_execution_record(inputs: Path) -> None:
         "chunk": 4,
         "batch": 16,
         "window": 1,
+        "workers": 1,
         "device": "cpu",
         "backend": "local",
         "devices": 2,
     }
     assert execution_record(local, validated)["physics_threads"] == 3  # only with physics
+    assert execution_record(Execution(workers=3), plain)["workers"] == 3
     ray = Execution(backend="ray", address="auto", task_cpus=2.0)
     record = execution_record(ray, plain)
     assert (record["backend"], record["address"], record["devices"]) == ("ray", "auto", "all")
