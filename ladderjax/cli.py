@@ -167,7 +167,8 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         f"primitives planned in {plan.timings['wall_s']:.1f} s ({plan.attempts} attempts)"
     )
     for p in plan.primitives:
-        extra = f"  [{p.stage}] {p.blocking}" if p.state == "failed" else ""
+        stage = f"{p.stage} ({p.segment})" if p.segment else p.stage
+        extra = f"  [{stage}] {p.blocking}" if p.state == "failed" else ""
         print(f"  {p.name:<11} cycle {p.cycle}  {p.state:<11} {p.n_configs:>4} configs{extra}")
     print(f"wrote {npz}, {js}")
     if args.rrd is not None:

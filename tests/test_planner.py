@@ -12,8 +12,10 @@ through .npz + .json. Output plans are re-checked in tests/test_plan_checks.py.
 
 from __future__ import annotations
 
+import json
 import time
 from dataclasses import replace
+from pathlib import Path
 
 import jax
 import jax.numpy as jnp
@@ -138,6 +140,48 @@ def test_unmountable_ladder_ends_with_an_honest_partial_count(unmountable, tmp_p
     np.testing.assert_array_equal(back.qpos, plan.qpos)
     np.testing.assert_array_equal(back.stances.point_world_m, plan.stances.point_world_m)
     assert back.summary() == plan.summary()
+
+
+def test_a_plan_saved_with_failure_text_loads_structured(tmp_path) -> None:
+    """Plans saved before the failure fields were structured hold one ``blocking`` text and a
+    stage ``"path (<segment>)"``; they load into the structured fields, and saving them again
+    writes the fields (no text)."""
+    import shutil
+
+    data = Path(__file__).parent / "data"
+    plan = load_plan(data / "plan_place_hands.json")
+    fail = plan.first_failure()
+    assert fail is not None
+    assert (fail.stage, fail.segment, fail.constraint, fail.element) == (
+        "destination",
+        "",
+        "env_collision",
+        "Body_RWY_hull0 / ladder_stringer_right",
+    )
+    # A legacy path failure and a legacy cutoff, edited into a copy of the file.
+    shutil.copy(data / "plan_place_hands.npz", tmp_path / "p.npz")
+    raw = json.loads((data / "plan_place_hands.json").read_text())
+    failed = next(p for p in raw["primitives"] if p["state"] == "failed")
+    failed.update(stage="path (land)", blocking="self_collision: a / b")
+    (tmp_path / "p.json").write_text(json.dumps(raw))
+    fail = load_plan(tmp_path / "p.json").first_failure()
+    assert fail is not None
+    assert (fail.stage, fail.segment, fail.constraint, fail.element) == (
+        "path",
+        "land",
+        "self_collision",
+        "a / b",
+    )
+    failed.update(stage="cutoff", blocking="time limit")
+    (tmp_path / "p.json").write_text(json.dumps(raw))
+    again = load_plan(tmp_path / "p.json")
+    fail = again.first_failure()
+    assert fail is not None
+    assert (fail.stage, fail.constraint, fail.element) == ("cutoff", "", "time limit")
+    save_plan(again, tmp_path / "q")
+    saved = json.loads((tmp_path / "q.json").read_text())
+    assert all("blocking" not in p for p in saved["primitives"])
+    assert load_plan(tmp_path / "q.json").primitives == again.primitives
 
 
 def test_plan_command_rejects_an_unknown_variant(capsys) -> None:

@@ -175,6 +175,10 @@ def test_blocking_constraint_is_the_type_that_rejected_most(setup) -> None:
     assert f.reasons == Counter({"env_collision": 4, "contact": 3})
     pair = ctx.env_pairs
     g1, g2 = int(pair.geom1[1]), int(pair.geom2[1])
+    assert (f.constraint, f.element) == (
+        "env_collision",
+        f"{p.model.geom(g1).name} / {p.model.geom(g2).name}",
+    )
     assert f.blocking == f"env_collision: {p.model.geom(g1).name} / {p.model.geom(g2).name}"
 
 

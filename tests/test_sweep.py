@@ -116,8 +116,12 @@ def test_small_sweep_writes_a_valid_table_plans_and_resolved_config(
         assert len(plan.primitives) == 3  # rungs 0: the mount only
         fail = plan.first_failure()
         assert row.blocking_primitive == ("" if fail is None else fail.name)
-        if fail is not None and ":" in fail.blocking:
-            assert fail.blocking.startswith(str(row.blocking_constraint))
+        if fail is not None:  # the plan's structured failure is the row's, field by field
+            assert (row.blocking_stage, row.blocking_constraint, row.blocking_detail) == (
+                fail.stage if fail.stage != "cutoff" else "",
+                fail.constraint,
+                fail.element,
+            )
     resolved = json.loads((small_sweep / "resolved_config.json").read_text())
     config = resolved["config"]
     assert config["command"] == "sweep"

@@ -90,7 +90,8 @@ def test_a_step_blocked_by_a_wrap_keeps_its_constraint_and_counts_in_the_row():
         cycle=0,
         state="failed",
         stage="destination",
-        blocking=f"{stages.WRAPS_RUNG}: left leg / ladder_rung1",
+        constraint=stages.WRAPS_RUNG,
+        element="left leg / ladder_rung1",
         reasons={"contact": 24, stages.WRAPS_RUNG: 15},
     )
     cols = blocking_columns(status)

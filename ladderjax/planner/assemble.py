@@ -56,7 +56,9 @@ def assemble_plan(
                     step.cycle,
                     "failed",
                     failure.stage,
-                    failure.blocking,
+                    failure.segment,
+                    failure.constraint,
+                    failure.element,
                     dict(failure.reasons),
                 )
             )

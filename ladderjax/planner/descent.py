@@ -53,7 +53,7 @@ _R = TypeVar("_R")
 
 
 def _cutoff() -> Failure:
-    return Failure("cutoff", Counter(), "time limit")
+    return Failure("cutoff", Counter(), "", "time limit")
 
 
 def _before(

@@ -23,6 +23,7 @@ from ladderjax.config.strict import at_key, from_mapping, short_repr
 from ladderjax.errors import ConfigError, SpecError, field_error
 from ladderjax.feasibility.holds import LIMBS, MAX_AXES, MAX_CONTACTS, NO_GEOM, Stance
 from ladderjax.ladder.spec import LadderSpec
+from ladderjax.report.table import BLOCKING_CONSTRAINTS as _LEGACY_CONSTRAINTS
 from ladderjax.report.table import N_FULL_CYCLE, N_MOUNT
 from ladderjax.robot.names import BODY_JOINTS
 from ladderjax.variants.hardware import HardwareVariant
@@ -39,9 +40,14 @@ class PrimitiveStatus:
         cycle: Climbing cycle (0 for the mount and the first cycle).
         state: ``planned``, ``failed`` (the best attempt stopped here) or ``not_reached``.
         stage: Where it failed: ``lift`` (cannot release the limb), ``destination``,
-            ``waypoint``, ``path``; empty when planned.
-        blocking: The constraint that rejected most samples at that stage, with its element
-            (e.g. ``env_collision: Body_RKP_shin0 / ladder_rung2``), empty when planned.
+            ``waypoint``, ``path``, ``cutoff`` (the wall-clock limit); empty when planned.
+        segment: Of a ``path`` stage, the segment that failed (``lift``, ``swing``, ``land``,
+            ``shift``, ``too long``); else empty.
+        constraint: The constraint type that rejected most samples at that stage (a
+            ``feasibility.check.Reason`` name in lower case, or ``wraps_rung``); empty where
+            none did (a cutoff, nothing evaluated) or when planned.
+        element: That constraint's most frequent element (``"<geom> / <geom>"``, a joint's
+            name), or what stopped the step where there is no constraint (``"time limit"``).
         reasons: Count of rejected samples per constraint at that stage.
         n_configs: Configurations on its paths.
     """
@@ -50,9 +56,21 @@ class PrimitiveStatus:
     cycle: int
     state: PrimitiveState
     stage: str = ""
-    blocking: str = ""
+    segment: str = ""
+    constraint: str = ""
+    element: str = ""
     reasons: dict[str, int] = field(default_factory=dict)
     n_configs: int = 0
+
+    @property
+    def blocking(self) -> str:
+        """``"<constraint>: <element>"`` for people (empty when planned)."""
+        return blocking_text(self.constraint, self.element)
+
+
+def blocking_text(constraint: str, element: str) -> str:
+    """``"<constraint>: <element>"``, or whichever of the two is not empty."""
+    return ": ".join(part for part in (constraint, element) if part)
 
 
 @dataclass
@@ -235,11 +253,33 @@ def _check_str(value: object, path: Path, field: str) -> str:
     return value
 
 
+# Plans saved before the failure fields were structured (2026-12) hold one text, "blocking":
+# "<constraint>: <element>", and a stage "path (<segment>)".
+_LEGACY_BLOCKING = "blocking"
+
+
+def _from_legacy(stage: str, blocking: str) -> dict[str, str]:
+    """``stage`` (and ``segment``, ``constraint``, ``element`` where a legacy ``blocking`` text
+    gives them) of a saved status."""
+    out = {"stage": stage}
+    head, sep, rest = stage.partition(" (")
+    if sep and rest.endswith(")"):
+        out.update(stage=head, segment=rest[:-1])
+    if blocking:
+        constraint, sep, element = blocking.partition(":")
+        known = constraint.strip() in _LEGACY_CONSTRAINTS
+        out.update(
+            constraint=constraint.strip() if known else "",
+            element=element.strip() if known else blocking.strip(),
+        )
+    return out
+
+
 def _primitive_status(raw: Any, path: Path, field: str) -> PrimitiveStatus:
     """One entry of ``primitives``, checked field by field."""
     if not isinstance(raw, dict):
         raise _bad_plan(path, field, raw, "a JSON object (a primitive's status)")
-    known = {f.name for f in fields(PrimitiveStatus)}
+    known = {f.name for f in fields(PrimitiveStatus)} | {_LEGACY_BLOCKING}
     unknown = sorted(str(k) for k in raw if k not in known)
     if unknown:
         raise _bad_plan(path, f"{field}.{unknown[0]}", "<unknown key>", f"keys of {sorted(known)}")
@@ -248,15 +288,18 @@ def _primitive_status(raw: Any, path: Path, field: str) -> PrimitiveStatus:
     state = _need(raw, "state", path)
     if state not in _STATES:
         raise _bad_plan(path, f"{field}.state", state, f"one of {list(_STATES)}")
-    stage = _check_str(raw.get("stage", ""), path, f"{field}.stage")
-    blocking = _check_str(raw.get("blocking", ""), path, f"{field}.blocking")
+    text = {
+        key: _check_str(raw.get(key, ""), path, f"{field}.{key}")
+        for key in ("stage", "segment", "constraint", "element", _LEGACY_BLOCKING)
+    }
+    text.update(_from_legacy(text.pop("stage"), text.pop(_LEGACY_BLOCKING)))
     reasons = raw.get("reasons", {})
     if not isinstance(reasons, dict):
         raise _bad_plan(path, f"{field}.reasons", reasons, "an object of counts")
     for k, v in reasons.items():
         _check_int(v, path, f"{field}.reasons.{k}", 0)
     n_configs = _check_int(raw.get("n_configs", 0), path, f"{field}.n_configs", 0)
-    return PrimitiveStatus(name, cycle, state, stage, blocking, dict(reasons), n_configs)
+    return PrimitiveStatus(name, cycle, state, **text, reasons=dict(reasons), n_configs=n_configs)
 
 
 def _names_table(raw: Any, path: Path, field: str, n_rows: int) -> list[list[str]]:

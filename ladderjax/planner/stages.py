@@ -19,6 +19,7 @@ from ladderjax.feasibility.check import CheckContext, Reason
 from ladderjax.feasibility.holds import Hold, Limb, Stance, limb_side, stack_stances
 from ladderjax.planner.holdspec import HoldSpec, free_stance, offset, stance_of, to_hold, touching
 from ladderjax.planner.interp import Guide, interpolate
+from ladderjax.planner.plan import blocking_text
 from ladderjax.planner.protocol import (
     NOT_EVALUATED,
     Request,
@@ -46,27 +47,51 @@ class Piece:
 
 
 class Failure(Exception):
-    def __init__(self, stage: str, reasons: Counter, blocking: str) -> None:
+    """A step that found no feasible sample, structured as the results table stores it.
+
+    Attributes:
+        stage: ``lift``, ``destination``, ``waypoint``, ``path`` or ``cutoff``.
+        reasons: Rejected samples per constraint type.
+        constraint: The type that rejected most samples (a ``Reason`` name, ``wraps_rung``), or
+            ``""`` where none did (a cutoff, nothing evaluated).
+        element: Its most frequent element (``"<geom> / <geom>"``, a joint), or what happened
+            where there is no constraint (``"time limit"``, ``"none evaluated"``).
+        segment: The path segment that failed (``lift``, ``swing``, ``land``, ``shift``,
+            ``too long``) for a ``path`` stage; ``""`` otherwise.
+    """
+
+    def __init__(
+        self, stage: str, reasons: Counter, constraint: str, element: str = "", segment: str = ""
+    ) -> None:
         super().__init__(stage)
-        self.stage, self.reasons, self.blocking = stage, reasons, blocking
+        self.stage, self.reasons, self.segment = stage, reasons, segment
+        self.constraint, self.element = constraint, element
+
+    @property
+    def blocking(self) -> str:
+        """``"<constraint>: <element>"`` for people."""
+        return blocking_text(self.constraint, self.element)
 
 
-def describe(ctx: CheckContext, model: mujoco.MjModel, reason: int, worst: int) -> str:
-    """``"<constraint>: <element>"`` for a failure (pair geoms or joint name)."""
+def describe(ctx: CheckContext, model: mujoco.MjModel, reason: int, worst: int) -> tuple[str, str]:
+    """``(constraint, element)`` of a failure: the constraint type and its pair's geoms or its
+    joint's name (``""`` when the check names no element)."""
     name = Reason(reason).name.lower() if reason >= 0 else "not_evaluated"
     if worst < 0:
-        return name
+        return name, ""
     if reason == Reason.JOINT_LIMIT:
         jnt = int(ctx.hinge_ids[worst])
-        return f"{name}: {model.joint(jnt).name}"
+        return name, model.joint(jnt).name
     pairs = ctx.env_pairs if reason == Reason.ENV_COLLISION else ctx.self_pairs
     if reason in (Reason.ENV_COLLISION, Reason.SELF_COLLISION):
         g1, g2 = int(pairs.geom1[worst]), int(pairs.geom2[worst])
-        return f"{name}: {model.geom(g1).name} / {model.geom(g2).name}"
-    return name
+        return name, f"{model.geom(g1).name} / {model.geom(g2).name}"
+    return name, ""
 
 
-def failure_of(ctx: CheckContext, model: mujoco.MjModel, stage: str, resp: Response) -> Failure:
+def failure_of(
+    ctx: CheckContext, model: mujoco.MjModel, stage: str, resp: Response, segment: str = ""
+) -> Failure:
     """The failure of a step: the constraint type that rejected most of its samples, with
     that type's most frequent element as detail (a tie goes to the type listed first in
     :class:`Reason`). Counting by type first matters: collision failures spread over many
@@ -75,7 +100,7 @@ def failure_of(ctx: CheckContext, model: mujoco.MjModel, stage: str, resp: Respo
     rs, ws = resp.reason[evaluated], resp.worst[evaluated]
     reasons = Counter(Reason(int(r)).name.lower() for r in rs)
     if not reasons:
-        return Failure(stage, reasons, "none evaluated")
+        return Failure(stage, reasons, "", "none evaluated", segment)
     top = max(reasons.values())
     worst_type = min(
         int(r) for r in set(rs.tolist()) if reasons[Reason(int(r)).name.lower()] == top
@@ -83,7 +108,8 @@ def failure_of(ctx: CheckContext, model: mujoco.MjModel, stage: str, resp: Respo
     details = Counter(
         describe(ctx, model, int(r), int(w)) for r, w in zip(rs, ws, strict=True) if r == worst_type
     )
-    return Failure(stage, reasons, details.most_common(1)[0][0])
+    constraint, element = details.most_common(1)[0][0]
+    return Failure(stage, reasons, constraint, element, segment)
 
 
 def _batch(stance: Stance, k: int) -> Stance:
@@ -385,7 +411,7 @@ def plan_primitive(
         if wraps:
             reasons = failure.reasons + Counter({WRAPS_RUNG: len(wraps)})
             detail = Counter(wraps).most_common(1)[0][0]
-            raise Failure("destination", reasons, f"{WRAPS_RUNG}: {detail}")
+            raise Failure("destination", reasons, WRAPS_RUNG, detail)
         raise failure
 
     def reach(j_dest: int) -> Generator[Request, Response, Piece]:
@@ -441,7 +467,7 @@ def plan_primitive(
         )
         if path.failed is not None:
             where = seg_names[path.failed_segment] if path.failed_segment >= 0 else "too long"
-            raise failure_of(ctx, model, f"path ({where})", path.failed)
+            raise failure_of(ctx, model, "path", path.failed, segment=where)
         seg_ids = [add(st, name) for st, name in segments]
         dest_id = add(s_new[j_dest], "hold")
         return Piece(

@@ -1,10 +1,9 @@
 """One results-table row per plan, in the schema of :data:`ladderjax.report.table.RESULT_COLUMNS`.
 
-The blocking columns come from the first failed primitive's status: its name; its stage's first
-word (the planner writes e.g. ``"path (swing)"``; the table allows lift/destination/waypoint/path);
-and its ``blocking`` text ``"<constraint>: <element>"`` split into constraint and detail. Text the
-schema has no constraint for (``"time limit"`` of a cutoff, ``"none evaluated"``) goes to
-``blocking_detail`` with an empty constraint, so nothing the planner said is lost.
+The blocking columns are the first failed primitive's structured status (:class:`PrimitiveStatus`
+fields as the planner set them): its name, its stage (lift/destination/waypoint/path; a cutoff has
+none), its constraint and its element (``blocking_detail``: a pair of geoms, a joint, or what
+stopped a step that no constraint did, e.g. ``"time limit"``).
 
 The physics columns (``sweep --validate``) come from the plan's :class:`Outcome` in physics;
 a plan with nothing planned is not run, and its columns say so (:data:`NO_PLAN`).
@@ -28,18 +27,11 @@ def blocking_columns(status: PrimitiveStatus | None) -> dict[str, str]:
         return dict.fromkeys(
             ("blocking_primitive", "blocking_stage", "blocking_constraint", "blocking_detail"), ""
         )
-    words = status.stage.split()
-    stage = words[0] if words and words[0] in BLOCKING_STAGES else ""
-    head, sep, tail = status.blocking.partition(":")
-    if head.strip() in BLOCKING_CONSTRAINTS:
-        constraint, detail = head.strip(), tail.strip() if sep else ""
-    else:
-        constraint, detail = "", status.blocking.strip()
     return {
         "blocking_primitive": status.name,
-        "blocking_stage": stage,
-        "blocking_constraint": constraint,
-        "blocking_detail": detail,
+        "blocking_stage": status.stage if status.stage in BLOCKING_STAGES else "",
+        "blocking_constraint": status.constraint,
+        "blocking_detail": status.element,
     }
 
 
