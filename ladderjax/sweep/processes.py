@@ -32,7 +32,7 @@ from ladderjax.sweep.driver import Chunk
 from ladderjax.sweep.execution import Execution
 from ladderjax.sweep.grid_planner import PlanChunk
 from ladderjax.sweep.spec import SweepSpec
-from ladderjax.sweep.worker import ChunkJob, jax_settings, run_chunk, warm_worker
+from ladderjax.sweep.worker import ChunkJob, chunk_job, jax_settings, run_chunk, warm_worker
 
 
 class WorkerDied(LadderjaxError, RuntimeError):
@@ -97,10 +97,7 @@ class ProcessExecutor:
         return f"{n_chunks} chunks on {n} worker processes; each builds the models and compiles"
 
     def _job(self, chunk: Chunk) -> ChunkJob:
-        ex = self.execution
-        threads = 1 if ex.physics_threads is None else ex.physics_threads
-        out = str(self.out.resolve())
-        return ChunkJob(out, chunk, ex.batch, threads, ex.devices, self._jax_settings, self.planner)
+        return chunk_job(self.execution, self.out, chunk, self._jax_settings, self.planner)
 
     def submit(self, chunk: Chunk) -> None:
         assert self._pool is not None, "submit inside `with executor:`"

@@ -37,7 +37,7 @@ import logging
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from types import TracebackType
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from ladderjax.errors import ConfigError, LadderjaxError, field_error
 from ladderjax.sweep.chunk import ChunkOutcome
@@ -47,10 +47,7 @@ from ladderjax.sweep.execution import MAX_RETRIES, Execution, execution_record
 from ladderjax.sweep.grid_planner import PlanChunk
 from ladderjax.sweep.progress import SweepProgress
 from ladderjax.sweep.spec import SweepProblem, SweepSpec
-from ladderjax.sweep.worker import ChunkJob, jax_settings, run_chunk
-
-if TYPE_CHECKING:
-    pass  # jax.Device, as a type
+from ladderjax.sweep.worker import chunk_job, jax_settings, run_chunk
 
 log = logging.getLogger(__name__)
 
@@ -182,17 +179,7 @@ class RayExecutor:
         return f"{n_chunks} Ray tasks; each worker builds the models and compiles"
 
     def submit(self, chunk: Chunk) -> None:
-        ex = self.execution
-        threads = 1 if ex.physics_threads is None else ex.physics_threads
-        job = ChunkJob(
-            str(self.out.resolve()),
-            chunk,
-            ex.batch,
-            threads,
-            ex.devices,
-            self._jax_settings,
-            self.planner,
-        )
+        job = chunk_job(self.execution, self.out, chunk, self._jax_settings, self.planner)
         self._pending[self._task.remote(self._spec_ref, job)] = chunk
 
     def wait(self) -> ChunkOutcome:

@@ -20,6 +20,7 @@ import jax
 
 from ladderjax.sweep.chunk import ChunkOutcome, plan_and_commit
 from ladderjax.sweep.devices import DeviceChoice, select_devices
+from ladderjax.sweep.execution import Execution
 from ladderjax.sweep.grid_planner import GridPlanner, PlanChunk
 from ladderjax.sweep.spec import SweepProblem, SweepSpec, sweep_inputs
 
@@ -55,6 +56,21 @@ class ChunkJob(NamedTuple):
     devices: DeviceChoice
     jax_settings: Mapping[str, Any]
     planner: PlanChunk | None = None
+
+
+def chunk_job(
+    execution: Execution,
+    out: Path,
+    chunk: tuple[SweepProblem, ...],
+    settings: Mapping[str, Any],
+    planner: PlanChunk | None = None,
+) -> ChunkJob:
+    """The job of ``chunk`` under ``execution`` (results folder ``out`` made absolute for the
+    workers; the physics threads 1 unless set), with the driver's JAX ``settings``."""
+    threads = 1 if execution.physics_threads is None else execution.physics_threads
+    return ChunkJob(
+        str(out.resolve()), chunk, execution.batch, threads, execution.devices, settings, planner
+    )
 
 
 # One grid planner per worker process (the last sweep it served): a worker compiles once.
