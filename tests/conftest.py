@@ -78,7 +78,7 @@ def pytest_terminal_summary(terminalreporter, exitstatus, config) -> None:
 
 def bundled_seeds_missing() -> int:
     """How many of the default sweep's seed sets ``ladderjax/data/seeds`` lacks."""
-    from ladderjax.cli import DEFAULT_LADDERS
+    from ladderjax.arguments import DEFAULT_LADDERS
     from ladderjax.config import load_grid, load_hardware, variants_by_name
     from ladderjax.planner.seed_sets import set_keys
     from ladderjax.sweep import DEFAULT_SWEEP_VARIANTS
