@@ -31,7 +31,7 @@ from ladderjax.physics.backend_mujoco import rollout_mujoco
 from ladderjax.physics.model import ladder_from_dict, physics_model, variant_from_dict
 from ladderjax.physics.schedule import build_schedule
 from ladderjax.physics.settings import PhysicsSettings
-from ladderjax.planner.plan import load_plan
+from ladderjax.planner.plan_file import load_plan
 
 PLAN = Path(__file__).parent.parent / "tests" / "data" / "plan_place_hands"
 

@@ -133,7 +133,7 @@ def _physics(args: argparse.Namespace, devices, counts) -> list[tuple]:
     from ladderjax.physics.model import ladder_from_dict, physics_model, variant_from_dict
     from ladderjax.physics.schedule import build_schedule
     from ladderjax.physics.settings import PhysicsSettings
-    from ladderjax.planner.plan import load_plan
+    from ladderjax.planner.plan_file import load_plan
 
     plan = load_plan(PLAN)
     settings = PhysicsSettings(

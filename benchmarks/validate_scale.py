@@ -39,7 +39,8 @@ from ladderjax.physics.schedule import build_schedule
 from ladderjax.physics.settings import PhysicsSettings
 from ladderjax.physics.trajectory import n_steps
 from ladderjax.physics.validate import rollout_plans
-from ladderjax.planner.plan import Plan, load_plan
+from ladderjax.planner.plan import Plan
+from ladderjax.planner.plan_file import load_plan
 from ladderjax.sweep.physics import SweepPhysics, validate_chunk
 
 

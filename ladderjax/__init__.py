@@ -46,8 +46,8 @@ from .models.grid import compile_grid as compile_grid
 from .models.scene import robot_spec as robot_spec
 from .models.scene import scene_spec as scene_spec
 from .planner.plan import Plan as Plan
-from .planner.plan import load_plan as load_plan
-from .planner.plan import save_plan as save_plan
+from .planner.plan_file import load_plan as load_plan
+from .planner.plan_file import save_plan as save_plan
 from .planner.run import build_setup as build_setup
 from .planner.run import plan_all as plan_all
 from .planner.settings import PlannerSettings as PlannerSettings

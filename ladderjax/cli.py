@@ -147,7 +147,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     # float64 for the equilibrium LP and the persistent compilation cache, as for a sweep (set
     # here, in the command, not at import time).
     configure_jax(None)
-    from ladderjax.planner.plan import save_plan
+    from ladderjax.planner.plan_file import save_plan
     from ladderjax.planner.run import build_setup, plan_all
 
     setup = build_setup([ladder], variants, settings, batch=_batch(args, PLAN_BATCH))
@@ -172,7 +172,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 
 def _cmd_validate(args: argparse.Namespace) -> int:
     from ladderjax.physics import PhysicsSettings, rollout_plans
-    from ladderjax.planner.plan import load_plan
+    from ladderjax.planner.plan_file import load_plan
 
     _check_at_least((("--threads", args.threads, 1), ("--rrd-stride", args.rrd_stride, 1)))
     try:

@@ -36,7 +36,8 @@ import pytest
 from ladderjax.cli import main
 from ladderjax.errors import ConfigError, SpecError
 from ladderjax.physics import PhysicsSettings, rollout_plans, validate_plan
-from ladderjax.planner.plan import Plan, load_plan
+from ladderjax.planner.plan import Plan
+from ladderjax.planner.plan_file import load_plan
 from ladderjax.report.table import BLOCKING_CONSTRAINTS, write_results
 from ladderjax.sweep.store import RESOLVED_JSON, prepare_dir
 

@@ -33,7 +33,8 @@ from ladderjax.physics.outcome import Outcome
 from ladderjax.physics.schedule import build_schedule, hands_loaded, interpolate
 from ladderjax.physics.settings import PhysicsSettings
 from ladderjax.physics.validate import Rollout, rollout_plans, validate_plan, validate_plans
-from ladderjax.planner.plan import Plan, load_plan, save_plan, stances_in
+from ladderjax.planner.plan import Plan, stances_in
+from ladderjax.planner.plan_file import load_plan, save_plan
 from ladderjax.robot.names import BODY_JOINTS
 from ladderjax.variants.hardware import HardwareVariant
 

@@ -32,7 +32,7 @@ from ladderjax.models.scene import scene_spec
 from ladderjax.planner.descent import plan_problem
 from ladderjax.planner.holdspec import free_stance
 from ladderjax.planner.ik import IKWeights, integrate, make_ik_context, solve_ik, stance_residual
-from ladderjax.planner.plan import load_plan, save_plan
+from ladderjax.planner.plan_file import load_plan, save_plan
 from ladderjax.planner.protocol import empty_response
 from ladderjax.planner.run import build_setup, plan_all
 from ladderjax.planner.settings import PlannerSettings

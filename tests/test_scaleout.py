@@ -40,7 +40,8 @@ import sweep_inputs
 from sweep_inputs import TIMING_COLUMNS, TINY_SETTINGS, write_inputs
 
 from ladderjax.cli import main
-from ladderjax.planner.plan import Plan, load_plan
+from ladderjax.planner.plan import Plan
+from ladderjax.planner.plan_file import load_plan
 from ladderjax.report.table import read_results
 from ladderjax.sweep import Execution, SweepProblem, drive, load_sweep
 from ladderjax.sweep.devices import cpu_device_limit
@@ -139,7 +140,7 @@ jax.config.update("jax_compilation_cache_dir", sys.argv[1])
 from ladderjax.physics.backend_mjx import sharded_lanes
 from ladderjax.physics.settings import PhysicsSettings
 from ladderjax.physics.validate import rollout_plans
-from ladderjax.planner.plan import load_plan
+from ladderjax.planner.plan_file import load_plan
 from ladderjax.sweep.devices import select_devices
 
 settings = PhysicsSettings(contacts="pairs", solver_iterations=2, ls_iterations=4, settle_s=0.02,

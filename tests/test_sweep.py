@@ -48,7 +48,8 @@ from sweep_inputs import GRID_YAML, TIMING_COLUMNS, TINY_SETTINGS, write_inputs
 
 from ladderjax.cli import main
 from ladderjax.physics import validate_plan
-from ladderjax.planner.plan import Plan, PrimitiveStatus, load_plan
+from ladderjax.planner.plan import Plan, PrimitiveStatus
+from ladderjax.planner.plan_file import load_plan
 from ladderjax.report.table import NO_PLAN, PHYSICS_COLUMNS, read_results
 from ladderjax.sweep import (
     OutOfMemoryError,

@@ -34,7 +34,8 @@ from sweep_inputs import TINY_SETTINGS, write_inputs
 
 from ladderjax.feasibility.holds import stack_stances
 from ladderjax.planner.holdspec import free_stance
-from ladderjax.planner.plan import Plan, load_plan
+from ladderjax.planner.plan import Plan
+from ladderjax.planner.plan_file import load_plan
 from ladderjax.planner.protocol import Request, empty_response
 from ladderjax.report.table import read_results
 from ladderjax.sweep import (

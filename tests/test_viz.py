@@ -16,7 +16,8 @@ from ladderjax.feasibility.holds import LIMBS, stack_stances, standing_stance
 from ladderjax.ladder.spec import LadderSpec
 from ladderjax.models.scene import scene_spec
 from ladderjax.physics import PhysicsSettings, Rollout, rollout_plans
-from ladderjax.planner.plan import Plan, PrimitiveStatus, load_plan
+from ladderjax.planner.plan import Plan, PrimitiveStatus
+from ladderjax.planner.plan_file import load_plan
 from ladderjax.robot.names import HAND_BODY, ROOT_BODY
 from ladderjax.viz import (
     FORCE_SCALE_M_PER_N,

@@ -23,7 +23,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, NamedTuple
 
-from ladderjax.planner.plan import Plan, save_plan
+from ladderjax.planner.plan import Plan
+from ladderjax.planner.plan_file import save_plan
 from ladderjax.sweep.grid_planner import PlanChunk
 from ladderjax.sweep.physics import validate_chunk
 from ladderjax.sweep.rows import physics_columns, result_row

@@ -35,7 +35,8 @@ from ladderjax.ladder.spec import LadderSpec
 from ladderjax.models.scene import scene_spec
 from ladderjax.planner.holdspec import HoldSpec, free_stance, stance_of, to_hold
 from ladderjax.planner.ik import IKWeights, ik_step, make_ik_context
-from ladderjax.planner.plan import Plan, PrimitiveStatus, load_plan, save_plan, stance_refs_of
+from ladderjax.planner.plan import Plan, PrimitiveStatus, stance_refs_of
+from ladderjax.planner.plan_file import load_plan, save_plan
 from ladderjax.planner.run import build_setup, plan_all
 from ladderjax.planner.settings import PlannerSettings
 from ladderjax.robot.names import foot_site
