@@ -35,6 +35,17 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {' '.join(message.split())} (see {self.prog} -h)\n")
 
 
+def _add_variants_flag(p: argparse.ArgumentParser) -> None:
+    """``--variants`` (sweep and seeds)."""
+    p.add_argument(
+        "--variants",
+        type=Path,
+        default=None,
+        help=f"hardware variants YAML (default {DEFAULT_VARIANTS}: its stock and "
+        "legpitch+10_knees-1.5cm variants)",
+    )
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``ladderjax`` command."""
     parser = _Parser(
@@ -123,13 +134,7 @@ def build_parser() -> argparse.ArgumentParser:
             "physics and adds the physics_* columns (primitives completed in physics ...)."
         ),
     )
-    p.add_argument(
-        "--variants",
-        type=Path,
-        default=None,
-        help=f"hardware variants YAML (default {DEFAULT_VARIANTS}: its stock and "
-        "legpitch+10_knees-1.5cm variants)",
-    )
+    _add_variants_flag(p)
     p.add_argument(
         "--variant",
         action="append",
@@ -272,13 +277,7 @@ def build_parser() -> argparse.ArgumentParser:
             "are listed in the cache's infeasible_seeds.log."
         ),
     )
-    p.add_argument(
-        "--variants",
-        type=Path,
-        default=None,
-        help=f"hardware variants YAML (default {DEFAULT_VARIANTS}: its stock and "
-        "legpitch+10_knees-1.5cm variants)",
-    )
+    _add_variants_flag(p)
     p.add_argument("--variant", action="append", default=None, metavar="NAME", help="as for sweep")
     p.add_argument("--ladders", type=Path, default=DEFAULT_LADDERS, help="ladder grid YAML")
     p.add_argument("--rungs", type=int, default=1, help="climbing cycles after mounting")

@@ -149,35 +149,32 @@ def test_a_plan_saved_with_failure_text_loads_structured(tmp_path) -> None:
     import shutil
 
     data = Path(__file__).parent / "data"
-    plan = load_plan(data / "plan_place_hands.json")
-    fail = plan.first_failure()
-    assert fail is not None
-    assert (fail.stage, fail.segment, fail.constraint, fail.element) == (
-        "destination",
-        "",
-        "env_collision",
-        "Body_RWY_hull0 / ladder_stringer_right",
-    )
-    # A legacy path failure and a legacy cutoff, edited into a copy of the file.
     shutil.copy(data / "plan_place_hands.npz", tmp_path / "p.npz")
     raw = json.loads((data / "plan_place_hands.json").read_text())
     failed = next(p for p in raw["primitives"] if p["state"] == "failed")
-    failed.update(stage="path (land)", blocking="self_collision: a / b")
-    (tmp_path / "p.json").write_text(json.dumps(raw))
-    fail = load_plan(tmp_path / "p.json").first_failure()
-    assert fail is not None
-    assert (fail.stage, fail.segment, fail.constraint, fail.element) == (
-        "path",
-        "land",
-        "self_collision",
-        "a / b",
-    )
-    failed.update(stage="cutoff", blocking="time limit")
-    (tmp_path / "p.json").write_text(json.dumps(raw))
-    again = load_plan(tmp_path / "p.json")
-    fail = again.first_failure()
-    assert fail is not None
-    assert (fail.stage, fail.constraint, fail.element) == ("cutoff", "", "time limit")
+
+    def load_failed(stage: str, blocking: str):
+        # The stored plan's failed primitive, its legacy fields edited into a copy of the file.
+        failed.update(stage=stage, blocking=blocking)
+        (tmp_path / "p.json").write_text(json.dumps(raw))
+        plan = load_plan(tmp_path / "p.json")
+        fail = plan.first_failure()
+        assert fail is not None
+        return plan, (fail.stage, fail.segment, fail.constraint, fail.element)
+
+    cases = {  # legacy (stage, blocking) -> (stage, segment, constraint, element)
+        ("destination", "env_collision: Body_RWY_hull0 / ladder_stringer_right"): (
+            "destination",
+            "",
+            "env_collision",
+            "Body_RWY_hull0 / ladder_stringer_right",
+        ),
+        ("path (land)", "self_collision: a / b"): ("path", "land", "self_collision", "a / b"),
+        ("cutoff", "time limit"): ("cutoff", "", "", "time limit"),
+    }
+    for legacy, structured in cases.items():
+        assert load_failed(*legacy)[1] == structured
+    again, _ = load_failed("cutoff", "time limit")
     save_plan(again, tmp_path / "q")
     saved = json.loads((tmp_path / "q.json").read_text())
     assert all("blocking" not in p for p in saved["primitives"])
