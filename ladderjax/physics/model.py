@@ -15,6 +15,10 @@ What validation changes:
   limit / ``finger_saturation_rad`` (the robot build's nominal is 0.8 N m / 0.05 rad whatever
   the limit), so that a finger stopped by the rung pushes with the limit, and a strong or weak
   hand differs only in that limit;
+* hand contacts: every geom of a hand (housing, palm, phalanges) decides its contacts'
+  parameters, hard ones (``PhysicsSettings.hand_contact``, :mod:`.hand_contact`): with MuJoCo's
+  soft defaults a squeezed rung sinks a centimetre into the light phalanges and the closed hand
+  settles 1.5-5 cm off its planned pose (benchmarks/grasp_drift.py);
 * MuJoCo's auto-reset on a bad acceleration is disabled, so a diverging rollout shows up as
   non-finite states (reported as failed) instead of being silently restarted;
 * solver iterations, time step and optional explicit contact pairs (:mod:`.pairs`).
@@ -30,6 +34,7 @@ import mujoco
 from ladderjax.ladder.spec import LadderSpec, RungSection, StringerSection
 from ladderjax.models.scene import scene_spec
 from ladderjax.physics.contact_pairs import use_pairs
+from ladderjax.physics.hand_contact import harden_hand_contacts
 from ladderjax.physics.settings import PhysicsSettings
 from ladderjax.robot.hubo import RobotBuild
 from ladderjax.robot.names import FINGER_ACTUATORS, SIDES
@@ -81,6 +86,8 @@ def physics_spec(
     if settings.contacts == "pairs":
         assert scene.ladder is not None
         use_pairs(spec, scene.ladder, settings.friction)
+    if settings.hand_contact is not None:
+        harden_hand_contacts(spec, settings.hand_contact)
     return spec
 
 

@@ -72,6 +72,43 @@ class Thresholds:
 
 
 @dataclass(frozen=True)
+class HandContact:
+    """How hard the hands' contacts are in rollouts (palm plate, wrist housing, phalanges).
+
+    MuJoCo's default contact (time constant 0.02 s, impedance 0.9-0.95) lets a 4 cm rung sink
+    10-16 mm into a 12 g phalanx squeezed with 10 N m (benchmarks/grasp_drift.py): the closed
+    hand then sits 1.5-5 cm from where the plan put it. The fingers' rubber pads give about a
+    millimetre, so the hand's geoms take contact priority (their parameters decide every
+    contact they make, :mod:`.hand_contact`) with the stiffest time constant MuJoCo integrates
+    stably (two time steps) and a near-hard impedance.
+
+    Attributes:
+        timeconst_steps: ``solref`` time constant, in physics time steps (MuJoCo: >= 2).
+        dampratio: ``solref`` damping ratio (1: critical).
+        solimp: ``solimp`` (d0, dwidth, width_m): impedance from d0 at contact to dwidth at
+            ``width_m`` of penetration (MuJoCo's default: 0.9, 0.95, 0.001).
+    """
+
+    timeconst_steps: float = 2.0
+    dampratio: float = 1.0
+    solimp: tuple[float, float, float] = (0.99, 0.999, 0.001)
+
+    def __post_init__(self) -> None:
+        _check("hand_contact.timeconst_steps", self.timeconst_steps, 2.0, 1e4)
+        _check("hand_contact.dampratio", self.dampratio, 0.1, 10.0)
+        imp = self.solimp
+        ok = isinstance(imp, tuple) and len(imp) == 3
+        ok = ok and all(isinstance(v, (int, float)) and math.isfinite(v) for v in imp)
+        if not ok or not (0.0 < imp[0] <= imp[1] < 1.0 and 0.0 < imp[2] <= 0.1):
+            raise field_error(
+                SpecError,
+                "hand_contact.solimp",
+                imp,
+                "(d0, dwidth, width_m) with 0 < d0 <= dwidth < 1 and 0 < width_m <= 0.1",
+            )
+
+
+@dataclass(frozen=True)
 class PhysicsSettings:
     """How a plan is executed in physics and judged.
 
@@ -97,6 +134,9 @@ class PhysicsSettings:
             one of many contact force distributions, and an arm whose hand cannot give the
             planned force (a hand on top of a rung pulled) then moves instead of a leg sagging;
             measured in benchmarks/RESULTS.md ("Servo sag").
+        hand_contact: Contact stiffness of the hands (:class:`HandContact`); ``None`` leaves
+            MuJoCo's defaults (the grasp before session 15, which moves the closed hand 1.5-5 cm
+            on the rung at 10 N m).
         timestep_s: Physics time step (``None``: the robot build's, 2 ms).
         solver_iterations: Constraint solver iterations (MuJoCo's default is 100).
         ls_iterations: Line-search iterations.
@@ -117,6 +157,7 @@ class PhysicsSettings:
     horizon_s: float | None = None
     finger_saturation_rad: float = 0.05
     torque_feedforward: bool = False
+    hand_contact: HandContact | None = field(default_factory=HandContact)
     timestep_s: float | None = None
     solver_iterations: int = 100
     ls_iterations: int = 50
@@ -155,5 +196,7 @@ class PhysicsSettings:
             )
         if self.contacts not in ("all", "pairs"):
             raise field_error(SpecError, "contacts", self.contacts, "'all' or 'pairs'")
+        if self.hand_contact is not None and not isinstance(self.hand_contact, HandContact):
+            raise field_error(SpecError, "hand_contact", self.hand_contact, "a HandContact or None")
         if not isinstance(self.thresholds, Thresholds):
             raise field_error(SpecError, "thresholds", self.thresholds, "a Thresholds")
