@@ -4,6 +4,9 @@ robot's position servos and closing fingers in MuJoCo C or MJX, and measure what
 Public API, one name per line.
 """
 
+from .grasp import HandDrift as HandDrift
+from .grasp import closing_drift as closing_drift
+from .grasp import placed_hands as placed_hands
 from .grip import GripResult as GripResult
 from .grip import grip_strength as grip_strength
 from .model import physics_model as physics_model
@@ -11,6 +14,7 @@ from .model import physics_spec as physics_spec
 from .outcome import Outcome as Outcome
 from .outcome import PrimitiveOutcome as PrimitiveOutcome
 from .outcome import UnplannedContact as UnplannedContact
+from .settings import HandContact as HandContact
 from .settings import PhysicsSettings as PhysicsSettings
 from .settings import Thresholds as Thresholds
 from .validate import Rollout as Rollout
