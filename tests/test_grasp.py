@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from ladderjax.errors import SpecError
 from ladderjax.physics.grasp import HandDrift, closing_drift, placed_hands
 from ladderjax.physics.model import ladder_from_dict, physics_spec
 from ladderjax.physics.settings import HandContact, PhysicsSettings
@@ -107,3 +108,14 @@ def test_hand_contacts_are_hard_in_the_compiled_scene(hands_on_rung) -> None:
                 np.testing.assert_allclose(model.pair_solref[p], [2 * dt, 1.0])
             shin_pairs = [p for p in range(model.npair) if model.pair_geom1[p] == shin]
             assert shin_pairs and all(model.pair_solref[p, 0] == 0.02 for p in shin_pairs)
+
+
+@pytest.mark.parametrize(
+    "kwargs",
+    [{"timeconst_steps": 1.0}, {"solimp": (0.99, 0.9, 0.001)}, {"solimp": (0.9, 0.95)}],
+)
+def test_bad_hand_contact_is_a_one_line_error(kwargs) -> None:
+    with pytest.raises(SpecError, match="hand_contact"):
+        HandContact(**kwargs)
+    with pytest.raises(SpecError, match="hand_contact"):
+        PhysicsSettings(hand_contact="hard")  # type: ignore[arg-type]
