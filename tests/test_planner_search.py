@@ -302,3 +302,24 @@ def test_the_step_start_is_a_seed_alternative_of_its_destinations(setup) -> None
     )
     assert not np.any(np.all(off.seed_q == q_from, axis=1))
     assert on.specs == off.specs
+
+
+def test_warm_up_shares_deal_out_every_program_once(setup, monkeypatch) -> None:
+    """Worker processes warm up in shares (ladderjax.sweep.processes): together the shares
+    compile each of the engine's programs once, and the whole warm-up all of them."""
+    ran: list[str] = []
+    real = setup.engine.programs
+
+    def recording(req):
+        return {name: (lambda name=name: ran.append(name)) for name in real(req)}
+
+    monkeypatch.setattr(setup.engine, "programs", recording)
+    shares = []
+    for part in range(2):
+        ran.clear()
+        warm_up(setup, SETTINGS, part, 2)
+        shares.append(list(ran))
+    ran.clear()
+    warm_up(setup, SETTINGS)
+    assert sorted(ran) == ["check", "ik", "ik_plain", "retract"]
+    assert shares == [["ik", "check"], ["retract", "ik_plain"]]

@@ -201,18 +201,29 @@ class Engine:
             np.where(ok, -1, first),
         )
 
-    def warm_up(self, req: Request) -> float:
-        """Compile every function a request of this shape can reach (IK at ``req.iters``, the
-        retraction, the check), so that a planner's wall-clock cutoff does not pay for it;
-        returns the seconds spent."""
-        t0 = time.perf_counter()
+    def programs(self, req: Request) -> dict[str, Callable[[], object]]:
+        """Per compiled function a request of this shape can reach (IK at ``req.iters`` with or
+        without clearance, the retraction, the check), a call that compiles it (or loads it
+        from JAX's persistent cache) and runs it once on the request; keyed ``ik``,
+        ``ik_plain``, ``retract``, ``check``."""
         k = req.lane.shape[0]
         args = (req.lane, req.stance, req.goal, req.q_init, req.q_prior, com_shift(req))
         scales = (float(req.posture_scale), float(req.com_scale))
+        out: dict[str, Callable[[], object]] = {}
         if req.iters > 0:
-            self._chunks(self._ik_of(req), k, *args, static=(req.iters, *scales))
-        self._chunks(self._retract, k, *args, static=scales)
-        self._chunks(self._check, k, req.lane, req.stance, req.q_init)
+            ik = self._ik_of(req)
+            name = "ik" if req.clearance else "ik_plain"
+            out[name] = lambda: self._chunks(ik, k, *args, static=(req.iters, *scales))
+        out["retract"] = lambda: self._chunks(self._retract, k, *args, static=scales)
+        out["check"] = lambda: self._chunks(self._check, k, req.lane, req.stance, req.q_init)
+        return out
+
+    def warm_up(self, req: Request) -> float:
+        """Compile every function a request of this shape can reach (:meth:`programs`), so
+        that a planner's wall-clock cutoff does not pay for it; returns the seconds spent."""
+        t0 = time.perf_counter()
+        for compile_and_run in self.programs(req).values():
+            compile_and_run()
         return time.perf_counter() - t0
 
     def _ik_of(self, req: Request) -> Callable:

@@ -103,13 +103,23 @@ def build_setup(
     return Setup(tuple(problems), engine, build_s, seeds_s)
 
 
-def warm_up(setup: Setup, settings: PlannerSettings) -> float:
+# The engine's functions in the order warm-up shares deal them out: by compile time on a CPU,
+# largest first alternating (IK with clearance 55 s, retraction 71 s, check 44 s, IK without
+# clearance 23 s on a 2-core Xeon, session 15), so that two shares take about as long.
+WARM_UP_ORDER = ("ik", "retract", "check", "ik_plain")
+
+
+def warm_up(setup: Setup, settings: PlannerSettings, part: int = 0, n_parts: int = 1) -> float:
     """Compile the engine's functions for the settings' IK iteration counts before any
-    planner's clock starts (a cutoff bounds planning, not compilation); returns seconds."""
+    planner's clock starts (a cutoff bounds planning, not compilation); returns seconds.
+
+    With ``n_parts`` > 1, only share ``part`` of them (every ``n_parts``-th, in
+    :data:`WARM_UP_ORDER`): processes that each compile one share at once, into JAX's
+    persistent cache, then all load the others' instead of each compiling every function.
+    """
     p = setup.problems[0]
     start = start_stance(p)
     q = p.q_start[None]
-    seconds = 0.0
     # Destinations and waypoints keep clearance inside the IK; path projections and repairs do
     # not (ladderjax.planner.interp).
     pairs = (
@@ -117,10 +127,18 @@ def warm_up(setup: Setup, settings: PlannerSettings) -> float:
         (settings.project_iters, False),
         (settings.dest_iters, False),
     )
+    # The iteration count is an argument of the IK's compiled program, not part of it: one
+    # program per name.
+    programs: dict[str, Callable[[], object]] = {}
     for iters, clearance in pairs:
         req = request(p, start, (), free_stance(), q, q, iters, "all")
-        seconds += setup.engine.warm_up(req._replace(clearance=clearance))
-    return seconds
+        for name, run in setup.engine.programs(req._replace(clearance=clearance)).items():
+            programs.setdefault(name, run)
+    order = sorted(programs, key=WARM_UP_ORDER.index)
+    t0 = time.perf_counter()
+    for name in order[part::n_parts]:
+        programs[name]()
+    return time.perf_counter() - t0
 
 
 def plan_all(

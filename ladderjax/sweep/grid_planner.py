@@ -86,6 +86,11 @@ class GridPlanner:
             out.append(plan_problem(problem, setup.engine.ctx, settings, self.spec.mode))
         return out
 
+    def warm_share(self, part: int, n_parts: int) -> float:
+        """Compile share ``part`` of ``n_parts`` of the engine's functions into JAX's
+        persistent cache (:func:`ladderjax.planner.run.warm_up`), planning nothing; seconds."""
+        return warm_up(self.setup(), self.spec.settings, part, n_parts)
+
     @property
     def engine(self) -> Engine:
         """The setup's engine (the setup is built on the first use)."""

@@ -72,11 +72,16 @@ class ProcessExecutor:
         self._jax_settings = jax_settings()
         ctx = multiprocessing.get_context("spawn")
         self._pool = ProcessPoolExecutor(max_workers=self.execution.n_workers, mp_context=ctx)
-        if self.planner is None and self.execution.n_workers > 1:
-            # One worker compiles first; the others then load its programs from JAX's
-            # persistent cache instead of all compiling the same programs at once (on 2 cores,
-            # two concurrent compiles took 1.5x as long as one).
-            self._pool.submit(warm_worker, self.spec, self._job(())).result()
+        n = self.execution.n_workers
+        if self.planner is None and n > 1:
+            # Each worker compiles its share of the engine's programs into JAX's persistent
+            # cache, all at once; then every worker loads the others' instead of all
+            # compiling every program (on 2 cores, two workers each compiling all 4 took 1.5x
+            # as long as one alone: RESULTS.md).
+            job = self._job(())
+            shares = [self._pool.submit(warm_worker, self.spec, job, i, n) for i in range(n)]
+            for share in shares:
+                share.result()
         return self
 
     def __exit__(

@@ -110,11 +110,12 @@ def run_chunk(spec: SweepSpec, job: ChunkJob) -> ChunkOutcome:
     return plan_and_commit(spec, out, job.chunk, planner, job.physics_threads, devices, keyed=True)
 
 
-def warm_worker(spec: SweepSpec, job: ChunkJob) -> int:
-    """Build this worker's grid planner and compile its programs (JAX's persistent cache keeps
-    them for the other workers), planning nothing; returns the process id."""
+def warm_worker(spec: SweepSpec, job: ChunkJob, part: int = 0, n_parts: int = 1) -> int:
+    """Build this worker's grid planner and compile share ``part`` of ``n_parts`` of its
+    programs (JAX's persistent cache keeps them for the other workers), planning nothing;
+    returns the process id."""
     _apply_jax_settings(job.jax_settings)
-    _grid_planner(spec, job.batch, select_devices(job.devices)).planners([])
+    _grid_planner(spec, job.batch, select_devices(job.devices)).warm_share(part, n_parts)
     return os.getpid()
 
 
