@@ -33,7 +33,8 @@ class GripResult(NamedTuple):
         min_finger_torque_nm: Smallest finger limit found that completes the plan (the upper
             end of the final bracket), or None if even ``hi_nm`` does not.
         bracket_nm: ``(lo, hi)``: ``lo`` fails (or is the search's lower end), ``hi`` completes.
-        tried: ``(finger torque, primitives completed, success)`` of every rollout, in order.
+        tried: ``(finger torque, primitives completed, success)`` of every rollout it ran,
+            in order.
         outcome_at_min: The outcome at ``min_finger_torque_nm`` (at ``hi_nm`` if None).
     """
 
@@ -64,6 +65,7 @@ def grip_strength(
     thumb_ratio: float = REAL_THUMB_RATIO,
     backend: Backend = "mujoco",
     threads: int = 1,
+    at_hi: Outcome | None = None,
 ) -> GripResult:
     """The smallest finger torque limit (N m) with which ``plan`` completes in physics.
 
@@ -78,6 +80,8 @@ def grip_strength(
         per_round: Torques simulated per round, as one batch.
         thumb_ratio: Thumb limit / finger limit.
         backend: ``"mujoco"`` or ``"mjx"``; ``threads`` for the MuJoCo C pool.
+        at_hi: The plan's outcome at ``hi_nm`` (fingers; thumbs at ``thumb_ratio``) when the
+            caller already has it: it is not simulated again (nor listed in ``tried``).
 
     Returns:
         The search's result.
@@ -99,7 +103,7 @@ def grip_strength(
         )
         return row
 
-    (top,) = run([hi_nm])
+    (top,) = run([hi_nm]) if at_hi is None else (at_hi,)
     if not top.success:
         return GripResult(None, (lo_nm, hi_nm), tuple(tried), top)
     lo, hi, at_hi = lo_nm, hi_nm, top
