@@ -37,7 +37,7 @@ from ladderjax.report import (
     write_report,
     write_results,
 )
-from ladderjax.report.table import BLOCKING_CONSTRAINTS, N_FULL_CYCLE, N_MOUNT
+from ladderjax.report.table import BLOCKING_CONSTRAINTS, GRIP_COLUMNS, N_FULL_CYCLE, N_MOUNT
 
 NOTEBOOK = Path(__file__).resolve().parents[1] / "notebooks" / "heatmaps.ipynb"
 
@@ -131,7 +131,8 @@ def _error_line(df: pd.DataFrame) -> str:
 
 def test_schema_columns_match_fixture(results: pd.DataFrame) -> None:
     assert [c.name for c in RESULT_COLUMNS if not c.optional] == list(results.columns)
-    assert [c for c in RESULT_COLUMNS if c.optional] == list(PHYSICS_COLUMNS)
+    # The optional groups: the physics columns (sweep --validate), the grip protocol's.
+    assert [c for c in RESULT_COLUMNS if c.optional] == [*PHYSICS_COLUMNS, *GRIP_COLUMNS]
 
 
 def test_the_tables_scale_is_the_planners_primitives() -> None:

@@ -6,7 +6,9 @@ the schema: each column's name, kind and meaning. Extra columns are allowed and 
 
 The physics columns (:data:`PHYSICS_COLUMNS`, written by ``ladderjax sweep --validate``) are
 optional as a group: a table has all of them or none, so tables of sweeps without physics
-validation (and those written before it existed) stay valid.
+validation (and those written before it existed) stay valid. So are the grip protocol's
+columns (:data:`GRIP_COLUMNS`, ``ladderjax validate-grid``: the outcome with each grip setting
+of :data:`GRIP_SETTINGS` and the finger torque each plan needs), in ``results_grip.parquet``.
 
 A ladder is identified by ``(incline_deg, rung_spacing_m)``; a variant by ``variant`` (its
 parameters sit beside it on every row and must agree between its rows).
@@ -140,7 +142,74 @@ PHYSICS_COLUMNS: tuple[Column, ...] = (
         optional=True,
     ),
 )
-RESULT_COLUMNS: tuple[Column, ...] = PLAN_COLUMNS + PHYSICS_COLUMNS
+# The grip settings of the paper's physics validation (``ladderjax validate-grid``, method.md
+# "Experiments to reproduce"): every planned row rolled out with a very strong hand and with the
+# real one; their torques sit in the table beside the outcomes.
+GRIP_SETTINGS: dict[str, str] = {
+    "strong": "a very strong hand (method.md: 10 N m fingers)",
+    "real": "the real hand (method.md: 0.8 N m fingers, 1.6 N m thumbs)",
+}
+# ``grip_search``: the finger torque a plan needs was found (``grip_needed_nm``), even the
+# search's upper end does not complete it, or the row was not searched (not a fully planned climb
+# by default, or nothing planned).
+GRIP_SEARCH_STATES: tuple[str, ...] = ("found", "above_hi", "not_searched")
+
+
+def _grip_setting_columns(name: str, doc: str) -> tuple[Column, ...]:
+    return (
+        Column(f"grip_{name}_finger_nm", "float", f"{doc}: finger torque limit, N m", True),
+        Column(f"grip_{name}_thumb_nm", "float", f"{doc}: thumb torque limit, N m", True),
+        Column(
+            f"grip_{name}_completed",
+            "int",
+            f"primitives completed in physics with {doc}, in sequence (0 when not rolled out)",
+            True,
+        ),
+        Column(
+            f"grip_{name}_success",
+            "bool",
+            f"every planned primitive completed in physics with {doc}",
+            True,
+        ),
+        Column(
+            f"grip_{name}_reason",
+            "str",
+            f"first physics failure with {doc} ('' on success, {NO_PLAN!r} when not rolled out)",
+            True,
+        ),
+    )
+
+
+GRIP_COLUMNS: tuple[Column, ...] = (
+    *(c for name, doc in GRIP_SETTINGS.items() for c in _grip_setting_columns(name, doc)),
+    Column(
+        "grip_search",
+        "str",
+        f"bisection of the finger torque the plan needs: one of {list(GRIP_SEARCH_STATES)}",
+        True,
+    ),
+    Column(
+        "grip_needed_nm",
+        "float",
+        "smallest finger torque limit found with which the plan completes (the upper end of "
+        "the final bracket; thumbs at the protocol's thumb ratio), N m; NaN unless found",
+        True,
+    ),
+    Column(
+        "grip_needed_lo_nm",
+        "float",
+        "lower end of the final bracket (fails, or is the search's lower end), N m; NaN when "
+        "not searched",
+        True,
+    ),
+    Column("grip_rollouts", "int", "rollouts the row took in the grip protocol", True),
+)
+RESULT_COLUMNS: tuple[Column, ...] = PLAN_COLUMNS + PHYSICS_COLUMNS + GRIP_COLUMNS
+# The optional groups: each is all present or all absent.
+OPTIONAL_GROUPS: dict[str, tuple[Column, ...]] = {
+    "physics": PHYSICS_COLUMNS,
+    "grip": GRIP_COLUMNS,
+}
 
 _NUMPY_DTYPE: dict[ColumnKind, str] = {
     "str": "str",
@@ -157,6 +226,7 @@ _KIND_DOC: dict[ColumnKind, str] = {
 _ALLOWED_VALUES: dict[str, tuple[str, ...]] = {
     "blocking_stage": ("", *BLOCKING_STAGES),
     "blocking_constraint": ("", *BLOCKING_CONSTRAINTS),
+    "grip_search": GRIP_SEARCH_STATES,
 }
 # The ladder's ranges (ladderjax.ladder.spec.LadderSpec: incline 45..90 deg, rung spacing in
 # (0, 1] m): (low, high, low excluded). Kept here: the report imports nothing of the model.
@@ -165,7 +235,9 @@ _RANGES: dict[str, tuple[float, float, bool]] = {
     "rung_spacing_m": (0.0, 1.0, True),
 }
 # Columns that may hold NaN (a run that never reported a time; a row not validated).
-_NAN_ALLOWED = frozenset({"plan_time_s", "physics_peak_torque_fraction"})
+_NAN_ALLOWED = frozenset(
+    {"plan_time_s", "physics_peak_torque_fraction", "grip_needed_nm", "grip_needed_lo_nm"}
+)
 
 
 def column(df: pd.DataFrame, name: str) -> pd.Series:
@@ -178,6 +250,11 @@ def column(df: pd.DataFrame, name: str) -> pd.Series:
 def has_physics(df: pd.DataFrame) -> bool:
     """Whether ``df`` has the physics columns (a table of ``sweep --validate``)."""
     return PHYSICS_COLUMNS[0].name in set(map(str, df.columns))
+
+
+def has_grip(df: pd.DataFrame) -> bool:
+    """Whether ``df`` has the grip protocol's columns (a table of ``validate-grid``)."""
+    return GRIP_COLUMNS[0].name in set(map(str, df.columns))
 
 
 def rows_of(df: pd.DataFrame, variant: str) -> pd.DataFrame:
@@ -260,6 +337,8 @@ def _check_values(df: pd.DataFrame, where: str) -> None:
             allowed = f"a number in [{p.lo:g}, {p.hi:g}] (a variant's range)"
             raise _bad(p.name, _first_bad(column(df, p.name), outside), allowed, where)
     for name, allowed in _ALLOWED_VALUES.items():
+        if name not in df.columns:  # an optional group's column
+            continue
         unknown = ~df[name].isin(allowed).to_numpy()
         if unknown.any():
             raise _bad(
@@ -271,6 +350,8 @@ def _check_values(df: pd.DataFrame, where: str) -> None:
         raise _bad("(variant, incline_deg, rung_spacing_m, seed)", row, "one row per key", where)
     if has_physics(df):
         _check_physics(df, n_planned, where)
+    if has_grip(df):
+        _check_grip(df, n_planned, where)
     for name in VARIANT_COLUMNS:
         n_values = df.groupby("variant", sort=False)[name].nunique(dropna=False)
         several = n_values.to_numpy() > 1
@@ -279,26 +360,65 @@ def _check_values(df: pd.DataFrame, where: str) -> None:
             raise _bad(name, f"several values for variant {variant!r}", "one per variant", where)
 
 
-def _check_physics(df: pd.DataFrame, n_planned: np.ndarray, where: str) -> None:
-    """Value rules of the physics columns: nothing completes that was not planned."""
-    completed = df["physics_completed"].to_numpy()
+def _check_completed(df: pd.DataFrame, prefix: str, n_planned: np.ndarray, where: str) -> None:
+    """``<prefix>_completed`` in [0, n_planned], equal to it where ``<prefix>_success``."""
+    completed = df[f"{prefix}_completed"].to_numpy()
     for wrong, allowed in (
         (completed < 0, ">= 0"),
         (completed > n_planned, "<= n_planned"),
-        (df["physics_success"].to_numpy() & (completed != n_planned), "n_planned on success"),
+        (df[f"{prefix}_success"].to_numpy() & (completed != n_planned), "n_planned on success"),
     ):
         if wrong.any():
             i = int(np.argmax(wrong))
             raise _bad(
-                "physics_completed",
+                f"{prefix}_completed",
                 int(completed[i]),
                 f"{allowed} (n_planned = {n_planned[i]})",
                 where,
             )
+
+
+def _check_physics(df: pd.DataFrame, n_planned: np.ndarray, where: str) -> None:
+    """Value rules of the physics columns: nothing completes that was not planned."""
+    _check_completed(df, "physics", n_planned, where)
     peak = df["physics_peak_torque_fraction"].to_numpy()
     negative = peak < 0  # NaN compares False: a row not validated
     if negative.any():
         raise _bad("physics_peak_torque_fraction", float(peak[negative][0]), ">= 0", where)
+
+
+def _check_grip(df: pd.DataFrame, n_planned: np.ndarray, where: str) -> None:
+    """Value rules of the grip columns: per setting as the physics columns, torques >= 0, and
+    a torque needed exactly where the search found one, above its bracket's lower end."""
+    for name in GRIP_SETTINGS:
+        _check_completed(df, f"grip_{name}", n_planned, where)
+        for part in ("finger", "thumb"):
+            col = f"grip_{name}_{part}_nm"
+            negative = df[col].to_numpy() < 0
+            if negative.any():
+                raise _bad(col, _first_bad(column(df, col), negative), ">= 0", where)
+    found = df["grip_search"].to_numpy() == "found"
+    needed = df["grip_needed_nm"].to_numpy()
+    lo = df["grip_needed_lo_nm"].to_numpy()
+    wrong = found != np.isfinite(needed)
+    if wrong.any():
+        i = int(np.argmax(wrong))
+        state = df["grip_search"].iloc[i]
+        allowed = "a torque >= 0 where grip_search is 'found', NaN elsewhere"
+        raise _bad(
+            "grip_needed_nm", float(needed[i]), f"{allowed} (grip_search = {state!r})", where
+        )
+    with np.errstate(invalid="ignore"):
+        wrong = found & ~((lo >= 0) & (lo < needed))
+    if wrong.any():
+        i = int(np.argmax(wrong))
+        allowed = f"in [0, grip_needed_nm) (grip_needed_nm = {needed[i]:g})"
+        raise _bad("grip_needed_lo_nm", float(lo[i]), allowed, where)
+    negative = df["grip_rollouts"].to_numpy() < 0
+    if negative.any():
+        raise _bad(
+            "grip_rollouts", _first_bad(column(df, "grip_rollouts"), negative), ">= 0", where
+        )
 
 
 def validate_results(df: pd.DataFrame, where: str = "") -> pd.DataFrame:
@@ -311,8 +431,10 @@ def validate_results(df: pd.DataFrame, where: str = "") -> pd.DataFrame:
     attempts and rejection counts are not negative, that
     ``blocking_stage`` and ``blocking_constraint`` hold known values, that each
     (variant, ladder, seed) has one row, and that a variant's parameters agree between its rows.
-    The optional physics columns are all present or all absent; when present,
-    ``0 <= physics_completed <= n_planned`` (equal on ``physics_success``).
+    The optional groups (:data:`OPTIONAL_GROUPS`: the physics columns, the grip protocol's)
+    are each all present or all absent; when present, ``0 <= physics_completed <= n_planned``
+    (equal on ``physics_success``), the same of each grip setting, and ``grip_needed_nm`` is a
+    torque exactly where ``grip_search`` is ``'found'``.
 
     Args:
         df: The table; extra columns are kept as they are.
@@ -330,14 +452,20 @@ def validate_results(df: pd.DataFrame, where: str = "") -> pd.DataFrame:
     if len(df) == 0:
         raise _bad("(rows)", 0, "at least one row", where)
     present = set(map(str, df.columns))
-    physics = [c.name for c in PHYSICS_COLUMNS if c.name in present]
-    columns = PLAN_COLUMNS + (PHYSICS_COLUMNS if physics else ())
-    for col in columns:
+    for col in PLAN_COLUMNS:
         if col.name not in present:
-            together = (
-                f" (the physics columns come together; found {physics[0]})" if col.optional else ""
-            )
-            raise _bad(col.name, "<missing>", f"{_KIND_DOC[col.kind]}: {col.doc}{together}", where)
+            raise _bad(col.name, "<missing>", f"{_KIND_DOC[col.kind]}: {col.doc}", where)
+    columns = PLAN_COLUMNS
+    for group, group_columns in OPTIONAL_GROUPS.items():
+        found = [c.name for c in group_columns if c.name in present]
+        if not found:
+            continue
+        for col in group_columns:
+            if col.name not in present:
+                together = f" (the {group} columns come together; found {found[0]})"
+                allowed = f"{_KIND_DOC[col.kind]}: {col.doc}{together}"
+                raise _bad(col.name, "<missing>", allowed, where)
+        columns += group_columns
     out = df.reset_index(drop=True)
     for col in columns:
         out[col.name] = _coerce(column(out, col.name), col, where)
