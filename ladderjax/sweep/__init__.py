@@ -6,7 +6,9 @@ makes one call, :func:`launch_sweep`: it configures JAX, chooses the devices
 (:func:`select_devices`, ``--devices``) and the executor, records them beside the results and
 runs the one driver (:func:`drive`: todo list, chunks, out of memory, progress, table) on the
 local executor (:func:`run_sweep`) or the Ray one (:func:`run_sweep_ray`, ``--backend ray``).
-``ladderjax report`` reads the table it writes.
+``ladderjax report`` reads the table it writes. ``ladderjax validate-grid`` runs the paper's
+physics validation (three grip settings) over a finished sweep's folder
+(:func:`run_grip_protocol`).
 """
 
 from .chunk import ChunkDone as ChunkDone
@@ -18,6 +20,9 @@ from .driver import SweepResult as SweepResult
 from .driver import drive as drive
 from .execution import Execution as Execution
 from .grid_planner import GridPlanner as GridPlanner
+from .grip_protocol import GripProtocol as GripProtocol
+from .grip_protocol import GripProtocolResult as GripProtocolResult
+from .grip_protocol import run_grip_protocol as run_grip_protocol
 from .launch import SweepFiles as SweepFiles
 from .launch import SweepStart as SweepStart
 from .launch import launch_sweep as launch_sweep
