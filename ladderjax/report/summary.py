@@ -6,7 +6,9 @@ planned; "mounted": the first 3. Percentages are over the variant's runs (ladder
 A table with the physics columns (``sweep --validate``) gets, per variant, what was planned
 beside what was completed in physics (the same counts of ``physics_completed``: primitives
 executed in sequence from the start), and a heatmap of the completed primitives; a table
-without them gives the report it always gave.
+without them gives the report it always gave. A table with the grip protocol's columns
+(``ladderjax validate-grid``) adds planned vs completed per grip setting and the heatmap of the
+finger torque each climb needs (:mod:`.grip`).
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ import numpy as np
 import pandas as pd
 
 from ladderjax.report.attribution import attribution_table, plot_attribution
+from ladderjax.report.grip import GRIP_HEATMAP_PNG, grip_markdown, plot_grip_heatmap
 from ladderjax.report.heatmaps import plot_heatmaps
 from ladderjax.report.table import (
     N_FULL_CYCLE,
@@ -26,6 +29,7 @@ from ladderjax.report.table import (
     NO_PLAN,
     VARIANT_COLUMNS,
     column,
+    has_grip,
     has_physics,
     ladder_count,
     read_results,
@@ -267,6 +271,8 @@ def summary_markdown(df: pd.DataFrame, images: bool = True, source: str = "") ->
     physics = has_physics(df)
     if physics:
         lines += _physics_markdown(summary)
+    if has_grip(df):
+        lines += grip_markdown(df, images=images)
     lines += ["## Variants", ""]
     params = df.drop_duplicates("variant")[["variant", *VARIANT_COLUMNS]]
     lines.append(
@@ -315,7 +321,8 @@ def write_report(
 ) -> list[Path]:
     """Write ``heatmaps.png``, ``attribution.png`` and ``summary.md`` into ``out_dir`` (and
     ``heatmaps_physics.png``, primitives completed in physics, for a table with the physics
-    columns).
+    columns; ``heatmaps_grip.png``, the finger torque each climb needs, for a table with the
+    grip protocol's columns).
 
     Args:
         results: A results file (``.parquet`` / ``.csv``, see
@@ -327,7 +334,8 @@ def write_report(
         annotate: Write each heatmap cell's value in it.
 
     Returns:
-        The written paths: heatmaps, (physics heatmaps,) attribution, summary.
+        The written paths: heatmaps, (physics heatmaps,) (grip heatmap,) attribution,
+        summary.
 
     Raises:
         ConfigError: Bad file or table, or ``difference`` without ``baseline`` in the table.
@@ -356,6 +364,8 @@ def write_report(
                 value="physics_completed",
             )
         )
+    if has_grip(df):
+        written.append(plot_grip_heatmap(df, out / GRIP_HEATMAP_PNG, annotate=annotate))
     written.append(plot_attribution(df, out / ATTRIBUTION_PNG))
     summary = out / SUMMARY_MD
     summary.write_text(summary_markdown(df, images=True, source=source))
