@@ -46,6 +46,54 @@ def _add_variants_flag(p: argparse.ArgumentParser) -> None:
     )
 
 
+# validate-grid's flags: (flag, GripProtocol field, default, help). The defaults are the paper's
+# (method.md, "Experiments to reproduce"); GripProtocol checks the values.
+GRIP_FLAGS: tuple[tuple[str, str, float, str], ...] = (
+    ("--strong-finger-nm", "strong_finger_nm", 10.0, "fingers of the strong hand, N m"),
+    ("--strong-thumb-nm", "strong_thumb_nm", 20.0, "thumbs of the strong hand, N m"),
+    ("--real-finger-nm", "real_finger_nm", 0.8, "fingers of the real hand, N m"),
+    ("--real-thumb-nm", "real_thumb_nm", 1.6, "thumbs of the real hand, N m"),
+    ("--lo-nm", "lo_nm", 0.0, "lower end of the torque search (assumed to fail), N m"),
+    ("--hi-nm", "hi_nm", 10.0, "upper end of the torque search, N m"),
+    ("--tol-nm", "tol_nm", 0.05, "search until the bracket is narrower than this, N m"),
+    ("--thumb-ratio", "thumb_ratio", 2.0, "thumb / finger limit in the search (real hand: 2)"),
+)
+
+
+def _add_validate_grid(sub: argparse._SubParsersAction) -> None:
+    """``validate-grid RESULTS_DIR``: the paper's physics validation of a sweep's plans."""
+    p = sub.add_parser(
+        "validate-grid",
+        help="the paper's physics validation of a sweep's plans (three grip settings)",
+        description=(
+            "Roll every planned row of a sweep out in physics at friction 2.0 with a strong "
+            "hand (10 N m fingers) and the real hand (0.8 N m fingers, 1.6 N m thumbs), and "
+            "find by bisection the finger torque each fully planned climb needs. Writes "
+            "RESULTS_DIR/results_grip.parquet and .csv (the table with the grip_* columns) and "
+            "RESULTS_DIR/grip_protocol/ (settings, one file per finished row: a rerun resumes)."
+        ),
+    )
+    p.add_argument("results", type=Path, metavar="RESULTS_DIR", help="a sweep's results folder")
+    p.add_argument("--friction", type=float, default=2.0, help="friction of every contact")
+    for flag, _, default, text in GRIP_FLAGS:
+        p.add_argument(flag, type=float, default=default, help=f"{text} (default %(default)s)")
+    p.add_argument(
+        "--per-round",
+        type=int,
+        default=1,
+        help="torques simulated per search round, as one batch (default 1: bisection)",
+    )
+    p.add_argument(
+        "--search",
+        choices=["fully_solved", "planned"],
+        default="fully_solved",
+        help="rows the torque search runs on: fully planned climbs (default) or every planned "
+        "row (the torque its planned prefix needs)",
+    )
+    p.add_argument("--backend", choices=["mujoco", "mjx"], default="mujoco")
+    p.add_argument("--threads", type=int, default=1, help="MuJoCo C rollout threads")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``ladderjax`` command."""
     parser = _Parser(
@@ -104,6 +152,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--rrd", type=Path, default=None, help="also write a rerun recording here")
     p.add_argument("--rrd-stride", type=int, default=1, help="record every n-th rollout state")
+    _add_validate_grid(sub)
     p = sub.add_parser("report", help="heatmaps, failure attribution and summary.md of a sweep")
     p.add_argument(
         "results",

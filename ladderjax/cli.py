@@ -9,6 +9,7 @@ Commands:
     sweep     Plan every (hardware variant, ladder, seed) of a grid into a results table.
     seeds     Compute a grid's seed sets into the seed cache (ahead of a sweep).
     validate  Roll a plan out in physics and say what happened.
+    validate-grid  The paper's physics validation of a sweep's plans (three grip settings).
 
 Every command checks its flags and files first: a bad one is one line naming it (status 2).
 ``python -m ladderjax`` runs the same command line.
@@ -25,6 +26,7 @@ from typing import TYPE_CHECKING, Any
 
 from ladderjax.arguments import (
     DEFAULT_VARIANTS,
+    GRIP_FLAGS,
     PLAN_BATCH,
     SWEEP_BATCH,
     SWEEP_CHUNK,
@@ -210,13 +212,66 @@ def _cmd_validate(args: argparse.Namespace) -> int:
     return 0 if out.success else 1
 
 
+def _cmd_validate_grid(args: argparse.Namespace) -> int:
+    from ladderjax.physics import PhysicsSettings
+    from ladderjax.sweep.grip_protocol import GripProtocol, run_grip_protocol
+
+    _check_at_least((("--threads", args.threads, 1),))
+    fields = {name: getattr(args, flag[2:].replace("-", "_")) for flag, name, _, _ in GRIP_FLAGS}
+    flags = {name: flag for flag, name, _, _ in GRIP_FLAGS} | {"per_round": "--per-round"}
+    try:
+        protocol = GripProtocol(
+            PhysicsSettings(friction=args.friction),
+            **fields,
+            per_round=args.per_round,
+            search=args.search,
+            backend=args.backend,
+        )
+    except LadderjaxError as e:  # name the flag, not the setting
+        name = getattr(e, "field", "")
+        flag = "--friction" if name == "friction" else flags.get(name, name)
+        value, allowed = getattr(e, "value", None), getattr(e, "allowed", str(e))
+        raise field_error(ConfigError, flag, value, allowed) from None
+
+    def progress(done: int, total: int) -> None:
+        if sys.stderr.isatty():
+            print(f"\r  rows {done}/{total}", end="" if done < total else "\n", file=sys.stderr)
+
+    result = run_grip_protocol(args.results, protocol, threads=args.threads, progress=progress)
+    from ladderjax.report.grip import grip_summary, needed_summary
+
+    print(
+        f"{result.n_rows} rows ({result.n_run} rolled out now in {result.n_rollouts} rollouts, "
+        f"{result.n_resumed} resumed)"
+    )
+    for r in grip_summary(result.table).itertuples(index=False):
+        print(
+            f"  {r.variant} {r.grip} ({r.finger_nm} / {r.thumb_nm} N m): mounted "
+            f"{r.n_grip_mounted}/{r.n_mounted} planned, fully solved "
+            f"{r.n_grip_fully_solved}/{r.n_fully_solved}, completed in full {r.n_grip_success}"
+        )
+    for r in needed_summary(result.table).itertuples(index=False):
+        print(
+            f"  {r.variant} torque needed: {r.n_found}/{r.n_searched} searched found "
+            f"(median {r.median_needed_nm:.3g} N m), {r.n_above_hi} fail at --hi-nm"
+        )
+    print(f"wrote {result.results_parquet}, {result.results_csv}, {result.resolved}")
+    return 0
+
+
 def _cmd_report(args: argparse.Namespace) -> int:
     from ladderjax.report import read_results, write_report
     from ladderjax.report.table import variant_order
 
     results = Path(args.results)
     if results.is_dir():
-        found = [p for p in (results / "results.parquet", results / "results.csv") if p.is_file()]
+        # The table with validate-grid's columns, unless the sweep's table changed since.
+        names = ("results_grip.parquet", "results.parquet", "results.csv")
+        found = [results / name for name in names if (results / name).is_file()]
+        stale = len(found) > 1 and found[0].name == names[0]
+        if stale and found[0].stat().st_mtime < found[1].stat().st_mtime:
+            print(f"{found[0]} is older than {found[1]}: not used", file=sys.stderr)
+            found = found[1:]
         if not found:
             raise field_error(
                 ConfigError, "RESULTS_DIR", str(results), "a folder with results.parquet or .csv"
@@ -379,6 +434,7 @@ COMMANDS = {
     "export": _cmd_export,
     "plan": _cmd_plan,
     "validate": _cmd_validate,
+    "validate-grid": _cmd_validate_grid,
     "report": _cmd_report,
     "sweep": _cmd_sweep,
     "seeds": _cmd_seeds,
