@@ -288,7 +288,7 @@ def grip_heatmap_figure(df: pd.DataFrame, annotate: bool = False) -> Figure:
     assert mesh is not None
     fig.colorbar(mesh, ax=list(axes), shrink=0.9).set_label("finger torque needed (N m)")
     fig.suptitle(
-        "Finger torque a planned climb needs in physics (min over seeds; grey: not searched, "
+        "Finger torque a planned climb needs in physics\n(min over seeds; grey: not searched, "
         "red: fails at the search's top)",
         fontsize=9,
     )
