@@ -327,7 +327,8 @@ def _print_start(start: SweepStart) -> None:
 
 
 def _print_sweep(result: SweepResult) -> None:
-    from ladderjax.report.table import N_MOUNT, column, has_physics, read_results
+    from ladderjax.report.results_file import read_results
+    from ladderjax.report.table import N_MOUNT, column, has_physics
 
     table = read_results(result.results_parquet)
     n_full = int(column(table, "fully_solved").to_numpy().sum())

@@ -38,7 +38,8 @@ from ladderjax.errors import ConfigError, SpecError
 from ladderjax.physics import PhysicsSettings, rollout_plans, validate_plan
 from ladderjax.planner.plan import Plan
 from ladderjax.planner.plan_file import load_plan
-from ladderjax.report.table import BLOCKING_CONSTRAINTS, write_results
+from ladderjax.report.results_file import write_results
+from ladderjax.report.table import BLOCKING_CONSTRAINTS
 from ladderjax.sweep.store import RESOLVED_JSON, prepare_dir
 
 ROOT = Path(__file__).resolve().parents[1]

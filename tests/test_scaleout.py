@@ -42,7 +42,7 @@ from sweep_inputs import TIMING_COLUMNS, TINY_SETTINGS, write_inputs
 from ladderjax.cli import main
 from ladderjax.planner.plan import Plan
 from ladderjax.planner.plan_file import load_plan
-from ladderjax.report.table import read_results
+from ladderjax.report.results_file import read_results
 from ladderjax.sweep import Execution, SweepProblem, drive, load_sweep
 from ladderjax.sweep.devices import cpu_device_limit
 from ladderjax.sweep.processes import ProcessExecutor, WorkerDied

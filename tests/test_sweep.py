@@ -50,7 +50,8 @@ from ladderjax.cli import main
 from ladderjax.physics import validate_plan
 from ladderjax.planner.plan import Plan, PrimitiveStatus
 from ladderjax.planner.plan_file import load_plan
-from ladderjax.report.table import NO_PLAN, PHYSICS_COLUMNS, read_results
+from ladderjax.report.results_file import read_results
+from ladderjax.report.table import NO_PLAN, PHYSICS_COLUMNS
 from ladderjax.sweep import (
     OutOfMemoryError,
     ProgressBar,

@@ -37,7 +37,7 @@ from ladderjax.planner.holdspec import free_stance
 from ladderjax.planner.plan import Plan
 from ladderjax.planner.plan_file import load_plan
 from ladderjax.planner.protocol import Request, empty_response
-from ladderjax.report.table import read_results
+from ladderjax.report.results_file import read_results
 from ladderjax.sweep import (
     ChunkDone,
     LocalExecutor,

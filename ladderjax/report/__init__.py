@@ -18,6 +18,9 @@ from .heatmaps import HeatmapGrid as HeatmapGrid
 from .heatmaps import heatmap_figure as heatmap_figure
 from .heatmaps import heatmap_grid as heatmap_grid
 from .heatmaps import plot_heatmaps as plot_heatmaps
+from .results_file import read_results as read_results
+from .results_file import validate_results as validate_results
+from .results_file import write_results as write_results
 from .summary import PHYSICS_SUMMARY_COLUMNS as PHYSICS_SUMMARY_COLUMNS
 from .summary import SUMMARY_COLUMNS as SUMMARY_COLUMNS
 from .summary import summary_markdown as summary_markdown
@@ -34,6 +37,3 @@ from .table import RESULT_COLUMNS as RESULT_COLUMNS
 from .table import Column as Column
 from .table import has_grip as has_grip
 from .table import has_physics as has_physics
-from .table import read_results as read_results
-from .table import validate_results as validate_results
-from .table import write_results as write_results

@@ -18,13 +18,13 @@ import pandas as pd
 
 from ladderjax.errors import ConfigError, field_error
 from ladderjax.report._figure import new_figure, save_figure
+from ladderjax.report.results_file import validate_results
 from ladderjax.report.table import (
     BLOCKING_CONSTRAINTS,
     BLOCKING_STAGES,
     N_FULL_CYCLE,
     PRIMITIVE_NAMES,
     column,
-    validate_results,
     variant_order,
 )
 

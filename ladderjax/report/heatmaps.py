@@ -21,13 +21,8 @@ import pandas as pd
 
 from ladderjax.errors import ConfigError, field_error
 from ladderjax.report._figure import new_figure, save_figure
-from ladderjax.report.table import (
-    N_FULL_CYCLE,
-    has_physics,
-    rows_of,
-    validate_results,
-    variant_order,
-)
+from ladderjax.report.results_file import validate_results
+from ladderjax.report.table import N_FULL_CYCLE, has_physics, rows_of, variant_order
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes

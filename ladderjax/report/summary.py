@@ -23,6 +23,7 @@ import pandas as pd
 from ladderjax.report.attribution import attribution_table, plot_attribution
 from ladderjax.report.grip import GRIP_HEATMAP_PNG, grip_markdown, plot_grip_heatmap
 from ladderjax.report.heatmaps import plot_heatmaps
+from ladderjax.report.results_file import read_results, validate_results
 from ladderjax.report.table import (
     N_FULL_CYCLE,
     N_MOUNT,
@@ -32,9 +33,7 @@ from ladderjax.report.table import (
     has_grip,
     has_physics,
     ladder_count,
-    read_results,
     rows_of,
-    validate_results,
     variant_order,
 )
 
@@ -326,7 +325,7 @@ def write_report(
 
     Args:
         results: A results file (``.parquet`` / ``.csv``, see
-            :func:`~ladderjax.report.table.read_results`) or table.
+            :func:`~ladderjax.report.results_file.read_results`) or table.
         out_dir: Target folder; created.
         difference: Add the heatmaps' row of differences from ``baseline``; default: when
             ``baseline`` is in the table beside another variant.

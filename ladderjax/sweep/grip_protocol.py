@@ -43,15 +43,8 @@ from ladderjax.physics.validate import validate_plans
 from ladderjax.planner.plan import Plan
 from ladderjax.planner.plan_file import load_plan
 from ladderjax.provenance import write_resolved
-from ladderjax.report.table import (
-    GRIP_COLUMNS,
-    GRIP_SETTINGS,
-    NO_PLAN,
-    ROW_KEY,
-    column,
-    read_results,
-    write_results,
-)
+from ladderjax.report.results_file import read_results, write_results
+from ladderjax.report.table import GRIP_COLUMNS, GRIP_SETTINGS, NO_PLAN, ROW_KEY, column
 from ladderjax.variants.hardware import HardwareVariant
 
 log = logging.getLogger(__name__)

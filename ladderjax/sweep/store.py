@@ -37,13 +37,8 @@ import pandas as pd
 from ladderjax.errors import ConfigError
 from ladderjax.ladder.spec import LadderSpec
 from ladderjax.provenance import write_resolved
-from ladderjax.report.table import (
-    PHYSICS_COLUMNS,
-    PLAN_COLUMNS,
-    ROW_KEY,
-    validate_results,
-    write_results,
-)
+from ladderjax.report.results_file import validate_results, write_results
+from ladderjax.report.table import PHYSICS_COLUMNS, PLAN_COLUMNS, ROW_KEY
 from ladderjax.sweep.physics import physics_inputs
 from ladderjax.sweep.spec import SweepProblem, SweepSpec, first_difference
 
