@@ -35,7 +35,7 @@ lj() { python3 -c 'import sys; from ladderjax.cli import main; sys.exit(main(sys
 } >>"$OUT/machine.txt" 2>&1
 start=$(date +%s)
 timeout "${LIMIT:-540}" bash -c "$(declare -f lj); lj sweep --ladders $LADDERS \
-    --variants configs/paper_grip.yaml --out $RUN --device gpu --mode batched --chunk ${CHUNK:-8} \
+    --variants configs/paper_grip.yaml ${VARIANT_FLAGS:-} --out $RUN --device gpu --mode batched --chunk ${CHUNK:-8} \
     --window ${WINDOW:-6} --samples 50 --max-attempts ${ATTEMPTS:-16} --batch ${BATCH:-2400} --resume" >>"$OUT/sweep.log" 2>&1
 rc=$?
 echo "sweep rc=$rc after $(($(date +%s) - start)) s" >>"$OUT/sweep.log"
