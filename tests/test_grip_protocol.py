@@ -292,12 +292,23 @@ def test_report_draws_the_heatmap_only_with_the_columns(done, tmp_path: Path) ->
     table = _synthetic_grip(done)
     written = write_report(table, tmp_path / "grip", difference=False)
     names = [p.name for p in written]
-    assert names == ["heatmaps.png", "heatmaps_grip.png", "attribution.png", "summary.md"]
+    assert names == [
+        "heatmaps.png",
+        "heatmaps_grip.png",
+        "intervals.png",
+        "attribution.png",
+        "summary.md",
+    ]
     image = imread(written[1])
     assert image.shape[0] > 100 and np.ptp(image[..., :3]) > 0.5
     plain = table.drop(columns=[c.name for c in GRIP_COLUMNS])
     plain_written = write_report(plain, tmp_path / "plain", difference=False)
-    assert [p.name for p in plain_written] == ["heatmaps.png", "attribution.png", "summary.md"]
+    assert [p.name for p in plain_written] == [
+        "heatmaps.png",
+        "intervals.png",
+        "attribution.png",
+        "summary.md",
+    ]
     assert "grip" not in plain_written[-1].read_text().lower()
 
 

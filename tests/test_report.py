@@ -312,9 +312,14 @@ def test_heatmap_pngs_show_the_data(results: pd.DataFrame, tmp_path: Path) -> No
 def test_write_report(results: pd.DataFrame, tmp_path: Path) -> None:
     path = write_results(results, tmp_path / "results.parquet")
     written = write_report(path, tmp_path / "report")
-    assert [p.name for p in written] == ["heatmaps.png", "attribution.png", "summary.md"]
+    assert [p.name for p in written] == [
+        "heatmaps.png",
+        "intervals.png",
+        "attribution.png",
+        "summary.md",
+    ]
     assert all(p.is_file() and p.stat().st_size > 1_000 for p in written)
-    text = written[2].read_text()
+    text = written[-1].read_text()
     assert str(path) in text and "| legpitch+10 | 10 |" in text
 
 
@@ -437,7 +442,13 @@ def test_write_report_with_physics(tmp_path: Path) -> None:
     physics = _physics_table()
     path = write_results(physics, tmp_path / "results.parquet")
     written = write_report(path, tmp_path / "report", difference=False)
-    names = ["heatmaps.png", "heatmaps_physics.png", "attribution.png", "summary.md"]
+    names = [
+        "heatmaps.png",
+        "heatmaps_physics.png",
+        "intervals.png",
+        "attribution.png",
+        "summary.md",
+    ]
     assert [p.name for p in written] == names
     assert all(p.is_file() and p.stat().st_size > 1_000 for p in written)
     planned, completed = imread(written[0]), imread(written[1])
@@ -447,11 +458,16 @@ def test_write_report_with_physics(tmp_path: Path) -> None:
         expected = np.minimum(np.array(PHYSICS_COMPLETED[variant], dtype=float), 7)
         assert np.array_equal(grid.n_planned, expected) and grid.value == "physics_completed"
         assert grid.n_clipped == sum(1 for _, d in _physics_cells(variant) if d > 7)
-    assert "mean primitives completed in physics" in written[3].read_text()
+    assert "mean primitives completed in physics" in written[-1].read_text()
     with pytest.raises(ConfigError, match="value = 'physics_completed'"):
         heatmap_grid(_table(), "stock", "physics_completed")
     plain = write_report(_table(), tmp_path / "plain", difference=False)
-    assert [p.name for p in plain] == ["heatmaps.png", "attribution.png", "summary.md"]
+    assert [p.name for p in plain] == [
+        "heatmaps.png",
+        "intervals.png",
+        "attribution.png",
+        "summary.md",
+    ]
 
 
 # --- notebook ------------------------------------------------------------------------------------

@@ -18,6 +18,9 @@ from .heatmaps import HeatmapGrid as HeatmapGrid
 from .heatmaps import heatmap_figure as heatmap_figure
 from .heatmaps import heatmap_grid as heatmap_grid
 from .heatmaps import plot_heatmaps as plot_heatmaps
+from .intervals import ladder_success as ladder_success
+from .intervals import variant_success as variant_success
+from .intervals import wilson_interval as wilson_interval
 from .results_file import read_results as read_results
 from .results_file import validate_results as validate_results
 from .results_file import write_results as write_results
@@ -37,3 +40,6 @@ from .table import RESULT_COLUMNS as RESULT_COLUMNS
 from .table import Column as Column
 from .table import has_grip as has_grip
 from .table import has_physics as has_physics
+from .uncertainty import intervals_figure as intervals_figure
+from .uncertainty import intervals_markdown as intervals_markdown
+from .uncertainty import plot_intervals as plot_intervals

@@ -36,6 +36,7 @@ from ladderjax.report.table import (
     rows_of,
     variant_order,
 )
+from ladderjax.report.uncertainty import INTERVALS_PNG, intervals_markdown, plot_intervals
 
 logger = logging.getLogger(__name__)
 
@@ -210,15 +211,19 @@ def _physics_markdown(summary: pd.DataFrame) -> list[str]:
     return lines
 
 
-def summary_markdown(df: pd.DataFrame, images: bool = True, source: str = "") -> str:
-    """The report as markdown: summary, (planned vs completed in physics,) variants, heatmaps,
-    failure attribution.
+def summary_markdown(
+    df: pd.DataFrame, images: bool = True, source: str = "", baseline: str = "stock"
+) -> str:
+    """The report as markdown: summary, success with 95% intervals, (planned vs completed in
+    physics,) variants, heatmaps, failure attribution.
 
     Args:
         df: Results table (validated here).
-        images: Link ``heatmaps.png`` and ``attribution.png`` (and ``heatmaps_physics.png``
-            with physics columns) beside the markdown file.
+        images: Link ``heatmaps.png``, ``intervals.png`` and ``attribution.png`` (and
+            ``heatmaps_physics.png`` with physics columns) beside the markdown file.
         source: Where the results came from, named in the text (e.g. the results file).
+        baseline: The variant the others' solved shares are compared with, when in the
+            table (else every pair is compared).
 
     Returns:
         The markdown text, ending in a newline.
@@ -267,6 +272,7 @@ def summary_markdown(df: pd.DataFrame, images: bool = True, source: str = "") ->
         "(ladders x seeds).",
         "",
     ]
+    lines += intervals_markdown(df, baseline=baseline, images=images)
     physics = has_physics(df)
     if physics:
         lines += _physics_markdown(summary)
@@ -318,7 +324,8 @@ def write_report(
     baseline: str = "stock",
     annotate: bool = False,
 ) -> list[Path]:
-    """Write ``heatmaps.png``, ``attribution.png`` and ``summary.md`` into ``out_dir`` (and
+    """Write ``heatmaps.png``, ``intervals.png`` (solved shares with Wilson 95% intervals),
+    ``attribution.png`` and ``summary.md`` into ``out_dir`` (and
     ``heatmaps_physics.png``, primitives completed in physics, for a table with the physics
     columns; ``heatmaps_grip.png``, the finger torque each climb needs, for a table with the
     grip protocol's columns).
@@ -329,12 +336,13 @@ def write_report(
         out_dir: Target folder; created.
         difference: Add the heatmaps' row of differences from ``baseline``; default: when
             ``baseline`` is in the table beside another variant.
-        baseline: The variant the differences are taken from.
+        baseline: The variant the differences are taken from, and the others' solved
+            shares compared with in the summary.
         annotate: Write each heatmap cell's value in it.
 
     Returns:
-        The written paths: heatmaps, (physics heatmaps,) (grip heatmap,) attribution,
-        summary.
+        The written paths: heatmaps, (physics heatmaps,) (grip heatmap,) intervals,
+        attribution, summary.
 
     Raises:
         ConfigError: Bad file or table, or ``difference`` without ``baseline`` in the table.
@@ -365,8 +373,9 @@ def write_report(
         )
     if has_grip(df):
         written.append(plot_grip_heatmap(df, out / GRIP_HEATMAP_PNG, annotate=annotate))
+    written.append(plot_intervals(df, out / INTERVALS_PNG))
     written.append(plot_attribution(df, out / ATTRIBUTION_PNG))
     summary = out / SUMMARY_MD
-    summary.write_text(summary_markdown(df, images=True, source=source))
+    summary.write_text(summary_markdown(df, images=True, source=source, baseline=baseline))
     logger.info("wrote %s", summary)
     return [*written, summary]
