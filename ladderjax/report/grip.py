@@ -17,7 +17,7 @@ import numpy as np
 import pandas as pd
 
 from ladderjax.report._figure import new_figure, save_figure
-from ladderjax.report.heatmaps import _axes_of, _edges
+from ladderjax.report.heatmaps import cell_edges, ladder_axes
 from ladderjax.report.table import (
     GRIP_SETTINGS,
     N_FULL_CYCLE,
@@ -222,7 +222,7 @@ class NeededGrid(NamedTuple):
 
 def needed_grid(df: pd.DataFrame, variant: str) -> NeededGrid:
     """The torque heatmap of ``variant`` on the ladder axes of the whole (validated) table."""
-    incline_deg, spacing_m = _axes_of(df)
+    incline_deg, spacing_m = ladder_axes(df)
     runs = rows_of(df, variant)
     i = np.searchsorted(incline_deg, np.round(runs["incline_deg"].to_numpy(), _KEY_DECIMALS))
     j = np.searchsorted(spacing_m, np.round(runs["rung_spacing_m"].to_numpy(), _KEY_DECIMALS))
@@ -262,7 +262,7 @@ def grip_heatmap_figure(df: pd.DataFrame, annotate: bool = False) -> Figure:
     axes = np.atleast_1d(fig.subplots(1, len(names), squeeze=False)[0])
     mesh = None
     for ax, g in zip(axes, grids, strict=True):
-        x, y = _edges(g.rung_spacing_cm, 0.5), _edges(g.incline_deg, 0.5)
+        x, y = cell_edges(g.rung_spacing_cm, 0.5), cell_edges(g.incline_deg, 0.5)
         mesh = ax.pcolormesh(x, y, np.ma.masked_invalid(g.needed_nm), cmap=cmap, norm=norm)
         if g.above_hi.any():
             ax.pcolormesh(x, y, np.ma.masked_where(~g.above_hi, g.above_hi * 1.0), cmap=red)

@@ -90,13 +90,15 @@ class HeatmapGrid(NamedTuple):
     value: str = "n_planned"
 
 
-def _axes_of(df: pd.DataFrame) -> tuple[np.ndarray, np.ndarray]:
+def ladder_axes(df: pd.DataFrame) -> tuple[np.ndarray, np.ndarray]:
+    """The table's distinct inclines (deg) and rung spacings (m), ascending, keys rounded."""
     incline_deg = np.unique(np.round(df["incline_deg"].to_numpy(), _KEY_DECIMALS))
     spacing_m = np.unique(np.round(df["rung_spacing_m"].to_numpy(), _KEY_DECIMALS))
     return incline_deg, spacing_m
 
 
-def _check_variants(df: pd.DataFrame, variants: Sequence[str] | None) -> list[str]:
+def checked_variants(df: pd.DataFrame, variants: Sequence[str] | None) -> list[str]:
+    """``variants`` (the table's, in order, for ``None``), each checked to be in the table."""
     known = variant_order(df)
     if variants is None:
         return known
@@ -135,14 +137,14 @@ def heatmap_grid(df: pd.DataFrame, variant: str, value: str = "n_planned") -> He
             no column ``value``.
     """
     df = validate_results(df)
-    _check_variants(df, [variant])
+    checked_variants(df, [variant])
     _check_value(df, value)
     return _grid(df, variant, value)
 
 
 def _grid(df: pd.DataFrame, variant: str, value: str = "n_planned") -> HeatmapGrid:
     """:func:`heatmap_grid` of a validated table."""
-    incline_deg, spacing_m = _axes_of(df)
+    incline_deg, spacing_m = ladder_axes(df)
     rows = rows_of(df, variant)
     i = np.searchsorted(incline_deg, np.round(rows["incline_deg"].to_numpy(), _KEY_DECIMALS))
     j = np.searchsorted(spacing_m, np.round(rows["rung_spacing_m"].to_numpy(), _KEY_DECIMALS))
@@ -164,7 +166,7 @@ def _grid(df: pd.DataFrame, variant: str, value: str = "n_planned") -> HeatmapGr
     )
 
 
-def _edges(centers: np.ndarray, half_width_if_single: float) -> np.ndarray:
+def cell_edges(centers: np.ndarray, half_width_if_single: float) -> np.ndarray:
     """Cell edges around ascending cell centres (midpoints; half a step beyond the ends)."""
     if len(centers) == 1:
         return np.array([centers[0] - half_width_if_single, centers[0] + half_width_if_single])
@@ -182,8 +184,8 @@ def _draw(
     norm: Normalize,
     annotate: bool,
 ):
-    x_edges = _edges(grid.rung_spacing_cm, 0.5)
-    y_edges = _edges(grid.incline_deg, 0.5)
+    x_edges = cell_edges(grid.rung_spacing_cm, 0.5)
+    y_edges = cell_edges(grid.incline_deg, 0.5)
     mesh = ax.pcolormesh(
         x_edges, y_edges, np.ma.masked_invalid(values), cmap=cmap, norm=norm, shading="flat"
     )
@@ -244,7 +246,7 @@ def heatmap_figure(
     from matplotlib.colors import BoundaryNorm, Normalize
 
     df = validate_results(df)
-    names = _check_variants(df, variants)
+    names = checked_variants(df, variants)
     _check_value(df, value)
     what = HEATMAP_VALUES[value]
     if difference and baseline not in variant_order(df):

@@ -21,7 +21,7 @@ import numpy as np
 import pandas as pd
 
 from ladderjax.report._figure import new_figure, save_figure
-from ladderjax.report.heatmaps import _check_variants, _edges
+from ladderjax.report.heatmaps import cell_edges, checked_variants
 from ladderjax.report.intervals import (
     OUTCOMES,
     intervals_overlap,
@@ -158,7 +158,7 @@ def intervals_figure(
     from matplotlib.colors import Normalize
 
     df = validate_results(df)
-    names = _check_variants(df, variants)
+    names = checked_variants(df, variants)
     per_variant = variant_success(df, confidence).set_index("variant").loc[names]
     ladders = ladder_success(df, confidence)
     incline_deg = np.unique(ladders["incline_deg"].to_numpy())
@@ -197,8 +197,8 @@ def intervals_figure(
 
     cmap = colormaps["viridis"].with_extremes(bad="0.85")
     share_norm = Normalize(0.0, 1.0)
-    x_edges = _edges(spacing_m * 100.0, 0.5)
-    y_edges = _edges(incline_deg, 0.5)
+    x_edges = cell_edges(spacing_m * 100.0, 0.5)
+    y_edges = cell_edges(incline_deg, 0.5)
     mesh = None
     for c, variant in enumerate(names):
         ax = fig.add_subplot(grid_spec[1, c])
