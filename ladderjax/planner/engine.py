@@ -218,14 +218,6 @@ class Engine:
         out["check"] = lambda: self._chunks(self._check, k, req.lane, req.stance, req.q_init)
         return out
 
-    def warm_up(self, req: Request) -> float:
-        """Compile every function a request of this shape can reach (:meth:`programs`), so
-        that a planner's wall-clock cutoff does not pay for it; returns the seconds spent."""
-        t0 = time.perf_counter()
-        for compile_and_run in self.programs(req).values():
-            compile_and_run()
-        return time.perf_counter() - t0
-
     def _ik_of(self, req: Request) -> Callable:
         """The IK program of a request: with or without clearance residuals."""
         return self._ik if req.clearance else self._ik_plain
