@@ -12,7 +12,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Literal
 
-from ladderjax.errors import SpecError, field_error
+from ladderjax.errors import LadderjaxError, SpecError, field_error
 
 ContactSet = Literal["all", "pairs"]
 Backend = Literal["mujoco", "mjx"]
@@ -22,7 +22,11 @@ PAPER_CLIMB_S = 31.0
 PAPER_CLIMB_PRIMITIVES = 7
 
 
-def _check(name: str, value: object, lo: float, hi: float) -> None:
+def check_number(
+    name: str, value: object, lo: float, hi: float, error: type[LadderjaxError] = SpecError
+) -> None:
+    """``value`` is a finite number (not a bool) in ``[lo, hi]``, else ``error`` naming
+    ``name``, the value and the range (one line)."""
     ok = (
         isinstance(value, (int, float))
         and not isinstance(value, bool)
@@ -30,7 +34,7 @@ def _check(name: str, value: object, lo: float, hi: float) -> None:
         and lo <= value <= hi
     )
     if not ok:
-        raise field_error(SpecError, name, value, f"a number in [{lo}, {hi}]")
+        raise field_error(error, name, value, f"a number in [{lo:g}, {hi:g}]")
 
 
 @dataclass(frozen=True)
@@ -59,16 +63,16 @@ class Thresholds:
     max_qvel: float = 200.0
 
     def __post_init__(self) -> None:
-        _check("thresholds.reach_m", self.reach_m, 1e-4, 1.0)
-        _check("thresholds.slip_m", self.slip_m, 1e-4, 1.0)
-        _check("thresholds.fall_drop_m", self.fall_drop_m, 0.01, 2.0)
-        _check("thresholds.fall_tilt_deg", self.fall_tilt_deg, 1.0, 180.0)
-        _check("thresholds.contact_force_n", self.contact_force_n, 0.0, 1e4)
+        check_number("thresholds.reach_m", self.reach_m, 1e-4, 1.0)
+        check_number("thresholds.slip_m", self.slip_m, 1e-4, 1.0)
+        check_number("thresholds.fall_drop_m", self.fall_drop_m, 0.01, 2.0)
+        check_number("thresholds.fall_tilt_deg", self.fall_tilt_deg, 1.0, 180.0)
+        check_number("thresholds.contact_force_n", self.contact_force_n, 0.0, 1e4)
         if not (isinstance(self.unplanned_force_n, (int, float)) and self.unplanned_force_n >= 0):
             raise field_error(
                 SpecError, "thresholds.unplanned_force_n", self.unplanned_force_n, ">= 0 or inf"
             )
-        _check("thresholds.max_qvel", self.max_qvel, 1.0, 1e6)
+        check_number("thresholds.max_qvel", self.max_qvel, 1.0, 1e6)
 
 
 @dataclass(frozen=True)
@@ -94,8 +98,8 @@ class HandContact:
     solimp: tuple[float, float, float] = (0.99, 0.999, 0.001)
 
     def __post_init__(self) -> None:
-        _check("hand_contact.timeconst_steps", self.timeconst_steps, 2.0, 1e4)
-        _check("hand_contact.dampratio", self.dampratio, 0.1, 10.0)
+        check_number("hand_contact.timeconst_steps", self.timeconst_steps, 2.0, 1e4)
+        check_number("hand_contact.dampratio", self.dampratio, 0.1, 10.0)
         imp = self.solimp
         ok = isinstance(imp, tuple) and len(imp) == 3
         ok = ok and all(isinstance(v, (int, float)) and math.isfinite(v) for v in imp)
@@ -167,22 +171,22 @@ class PhysicsSettings:
     thresholds: Thresholds = field(default_factory=Thresholds)
 
     def __post_init__(self) -> None:
-        _check("friction", self.friction, 0.0, 10.0)
+        check_number("friction", self.friction, 0.0, 10.0)
         if self.primitive_duration_s is not None:
-            _check("primitive_duration_s", self.primitive_duration_s, 0.05, 600.0)
-        _check("settle_s", self.settle_s, 0.0, 60.0)
-        _check("grip_dwell_s", self.grip_dwell_s, 0.0, 60.0)
-        _check("grip_ramp_s", self.grip_ramp_s, 0.0, 60.0)
+            check_number("primitive_duration_s", self.primitive_duration_s, 0.05, 600.0)
+        check_number("settle_s", self.settle_s, 0.0, 60.0)
+        check_number("grip_dwell_s", self.grip_dwell_s, 0.0, 60.0)
+        check_number("grip_ramp_s", self.grip_ramp_s, 0.0, 60.0)
         if self.grip_ramp_s > self.grip_dwell_s:
             raise field_error(
                 SpecError, "grip_ramp_s", self.grip_ramp_s, f"<= grip_dwell_s ({self.grip_dwell_s})"
             )
-        _check("end_hold_s", self.end_hold_s, 0.0, 600.0)
+        check_number("end_hold_s", self.end_hold_s, 0.0, 600.0)
         if self.horizon_s is not None:
-            _check("horizon_s", self.horizon_s, 1e-3, 1e5)
-        _check("finger_saturation_rad", self.finger_saturation_rad, 1e-3, 1.0)
+            check_number("horizon_s", self.horizon_s, 1e-3, 1e5)
+        check_number("finger_saturation_rad", self.finger_saturation_rad, 1e-3, 1.0)
         if self.timestep_s is not None:
-            _check("timestep_s", self.timestep_s, 1e-6, 1.0)
+            check_number("timestep_s", self.timestep_s, 1e-6, 1.0)
         for name in ("solver_iterations", "ls_iterations", "record_every", "chunk_steps"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= 100_000:

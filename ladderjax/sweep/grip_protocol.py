@@ -38,7 +38,7 @@ from ladderjax.errors import ConfigError, field_error
 from ladderjax.physics.grip import REAL_THUMB_RATIO, grip_strength
 from ladderjax.physics.model import variant_from_dict
 from ladderjax.physics.outcome import Outcome
-from ladderjax.physics.settings import Backend, PhysicsSettings
+from ladderjax.physics.settings import Backend, PhysicsSettings, check_number
 from ladderjax.physics.validate import validate_plans
 from ladderjax.planner.plan import Plan
 from ladderjax.planner.plan_file import load_plan
@@ -59,12 +59,6 @@ COMMAND = "validate-grid"
 GripSearch = Literal["fully_solved", "planned"]
 SEARCHES: tuple[str, ...] = ("fully_solved", "planned")
 _MAX_TORQUE_NM = 100.0  # a hardware variant's range of finger / thumb limits
-
-
-def _check_number(name: str, value: object, lo: float, hi: float) -> None:
-    """``value`` is a finite number in ``[lo, hi]`` (NaN is not)."""
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not lo <= value <= hi:
-        raise field_error(ConfigError, name, value, f"a number in [{lo:g}, {hi:g}]")
 
 
 @dataclass(frozen=True)
@@ -119,14 +113,14 @@ class GripProtocol:
             "lo_nm",
             "hi_nm",
         ):
-            _check_number(name, getattr(self, name), 0.0, _MAX_TORQUE_NM)
+            check_number(name, getattr(self, name), 0.0, _MAX_TORQUE_NM, ConfigError)
         if not self.lo_nm < self.hi_nm:
             raise field_error(ConfigError, "lo_nm", self.lo_nm, f"< hi_nm ({self.hi_nm:g})")
-        _check_number("tol_nm", self.tol_nm, 1e-6, _MAX_TORQUE_NM)
+        check_number("tol_nm", self.tol_nm, 1e-6, _MAX_TORQUE_NM, ConfigError)
         ok = isinstance(self.per_round, int) and not isinstance(self.per_round, bool)
         if not (ok and 1 <= self.per_round <= 256):
             raise field_error(ConfigError, "per_round", self.per_round, "an integer in 1..256")
-        _check_number("thumb_ratio", self.thumb_ratio, 0.01, 100.0)
+        check_number("thumb_ratio", self.thumb_ratio, 0.01, 100.0, ConfigError)
         if self.search not in SEARCHES:
             raise field_error(ConfigError, "search", self.search, f"one of {list(SEARCHES)}")
         if self.backend not in ("mujoco", "mjx"):
