@@ -19,7 +19,6 @@ Usage: ``python benchmarks/grasp_drift.py [--hold-s 2.0]``
 from __future__ import annotations
 
 import argparse
-import json
 import time
 from pathlib import Path
 
@@ -28,6 +27,7 @@ import numpy as np
 from ladderjax.physics.grasp import closing_drift, placed_hands
 from ladderjax.physics.model import ladder_from_dict
 from ladderjax.physics.settings import PhysicsSettings
+from ladderjax.planner.plan_file import load_plan
 from ladderjax.variants.hardware import HardwareVariant
 
 PLAN = Path(__file__).resolve().parents[1] / "tests" / "data" / "plan_place_hands"
@@ -39,8 +39,8 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description="Palm drift while the fingers close on a rung.")
     parser.add_argument("--hold-s", type=float, default=2.0, help="hold after the ramp (s)")
     args = parser.parse_args(argv)
-    qpos = np.load(PLAN.with_suffix(".npz"))["qpos"][-1]
-    ladder = ladder_from_dict(json.loads(PLAN.with_suffix(".json").read_text())["ladder"])
+    plan = load_plan(PLAN.with_suffix(".json"))  # its last configuration: hands on rung 2
+    qpos, ladder = plan.qpos[-1], ladder_from_dict(plan.ladder)
     print(f"hold {args.hold_s:.1f} s after a 0.3 s ramp; mm; hand: right (left where it differs)")
     print(
         "| torso | finger / thumb (N m) | grasp | along | normal | max | penetration "

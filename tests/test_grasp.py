@@ -14,7 +14,6 @@ hard hand contacts (``PhysicsSettings.hand_contact``) keep it within a millimetr
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
@@ -24,6 +23,7 @@ from ladderjax.errors import SpecError
 from ladderjax.physics.grasp import HandDrift, closing_drift, placed_hands
 from ladderjax.physics.model import ladder_from_dict, physics_spec
 from ladderjax.physics.settings import HandContact, PhysicsSettings
+from ladderjax.planner.plan_file import load_plan
 from ladderjax.robot.names import SIDES, Side
 from ladderjax.variants.hardware import HardwareVariant
 
@@ -38,8 +38,8 @@ NEW = PhysicsSettings()
 
 @pytest.fixture(scope="module")
 def hands_on_rung() -> tuple:
-    qpos = np.load(PLAN.with_suffix(".npz"))["qpos"][-1]
-    ladder = ladder_from_dict(json.loads(PLAN.with_suffix(".json").read_text())["ladder"])
+    plan = load_plan(PLAN.with_suffix(".json"))  # its last configuration: hands on rung 2
+    qpos, ladder = plan.qpos[-1], ladder_from_dict(plan.ladder)
     return ladder, qpos
 
 
