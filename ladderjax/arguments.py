@@ -174,7 +174,7 @@ def build_parser() -> argparse.ArgumentParser:
         description=(
             "Plan every (hardware variant, ladder, seed) and write OUT/results.parquet and "
             ".csv (one row per problem), the plans and OUT/resolved_config.json. With no "
-            "arguments: the embedded default, sweeps/default.yaml (4 ladders) x 2 variants of "
+            "arguments: the embedded default, sweeps/default.yaml (2 ladders) x 2 variants of "
             "configs/hardware.yaml (stock and legpitch+10_knees-1.5cm, the paper's modified "
             "robot), 1 seed, sequential mode, 50 samples, 6 attempts, no wall-clock cutoff, "
             "one worker process per core up to 4 (its seed sets ship with the package). Rows "
