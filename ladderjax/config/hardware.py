@@ -21,7 +21,7 @@ Design axes (``configs/design_axes.yaml``), beside or instead of ``variants``::
       leg_pitch_extra_deg: {start: 0, stop: 20, step: 5}    # stop inclusive: 0, 5, 10, 15, 20
       shin_thickness_delta_m: [0, -0.01, -0.02, -0.03]      # in the order given
     name_prefix: map       # optional: names map_legpitch+0_knees+0cm, ...
-    max_variants: 1000     # needed only when the file holds more than AXES_LIMIT (500) variants
+    max_variants: 1000     # the most it may hold: required above AXES_LIMIT (500), at most 10000
 
 The axes expand into their product, after the listed ``variants``: the first axis varies
 slowest, each axis's values in its order (a range ascending). Every value is rounded to 1e-9 in
@@ -29,7 +29,7 @@ the field's unit; a range's values are ``start + k * step`` for ``k = 0 .. n``, 
 ``k`` (no drift accumulates), with ``stop - start`` a whole number ``n`` of steps (within 1e-6 of
 a step), as the ladder grid's axes (:func:`ladderjax.config.axis_range`): ``{start: -0.03, stop:
 0, step: 0.01}`` gives exactly -0.03, -0.02, -0.01, 0.0. A value's name part is its label and
-the value in the label's unit, signed for the two edits of a size (``legpitch+10``,
+the value in the label's unit, signed for the two deltas of the stock robot (``legpitch+10``,
 ``knees-1.5cm``, ``fingers4Nm``: :data:`NAME_PARTS`), joined by ``_`` (:func:`design_name`).
 A field on an axis may not also be in ``defaults``; ``thumb_torque_nm: null`` in ``defaults``
 makes the thumb follow a ``finger_torque_nm`` axis. The config records its axes
