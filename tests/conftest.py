@@ -10,6 +10,11 @@
   stale); ``make test-seeds`` empties ``tests/data/seeds`` and reruns the suite with
   ``LADDERJAX_TEST_SEEDS=update``, which writes the entries the suite uses there. Tests of
   the seed computation itself call it directly or give the cache their own folder.
+- The sweep tests' shared inputs and their reference sweep (``tiny_inputs``,
+  ``reference_planner``, ``reference_sweep``): the tiny grid of ``tests/sweep_inputs.py``
+  planned for real once per session, on one grid planner that the tests planning that grid
+  for real in this process share (its engine traced and compiled once); the tests of the
+  driver's mechanics plan with the reference's saved plans (``sweep_inputs.StoredPlans``).
 """
 
 from __future__ import annotations
@@ -17,11 +22,16 @@ from __future__ import annotations
 import os
 import shutil
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import jax
 import pytest
+import sweep_inputs
 
 from ladderjax.planner import seed_cache
+
+if TYPE_CHECKING:
+    from ladderjax.sweep import GridPlanner
 
 jax.config.update("jax_compilation_cache_dir", str(Path.home() / ".cache" / "ladderjax" / "jax"))
 jax.config.update("jax_persistent_cache_min_compile_time_secs", 1.0)
@@ -54,6 +64,47 @@ def stored_seeds(tmp_path_factory: pytest.TempPathFactory):
         os.environ.pop(seed_cache.ENV_VAR, None)
     else:
         os.environ[seed_cache.ENV_VAR] = previous
+
+
+@pytest.fixture(scope="session")
+def tiny_inputs(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A folder with the tiny sweep's ``hw.yaml`` and ``grid.yaml`` (``tests/sweep_inputs.py``)."""
+    return sweep_inputs.write_inputs(tmp_path_factory.mktemp("tiny_inputs"))
+
+
+@pytest.fixture(scope="session")
+def reference_planner(tiny_inputs: Path, stored_seeds: Path) -> GridPlanner:
+    """The grid planner of the tiny grid (batched, 16 samples per call, JAX's default device),
+    one for the session: every sweep of that grid planned for real in this process plans on
+    it, so its engine is traced and compiled once."""
+    from ladderjax.sweep import GridPlanner
+
+    return GridPlanner(sweep_inputs.tiny_spec(tiny_inputs), sweep_inputs.REFERENCE_BATCH)
+
+
+@pytest.fixture(scope="session")
+def reference_sweep(
+    tiny_inputs: Path, reference_planner: GridPlanner, tmp_path_factory: pytest.TempPathFactory
+) -> Path:
+    """The reference sweep, planned for real: the tiny grid x 2 seeds, 4 problems per chunk, as
+    ``ladderjax sweep --variants hw.yaml --ladders grid.yaml <TINY> --batch 16 --seeds 2
+    --chunk 4`` runs it (the command's one library call, :func:`launch_sweep`, with its
+    execution and input files) on :func:`reference_planner`. Its results folder; tests copy it
+    rather than write into it."""
+    from ladderjax.sweep import Execution, SweepFiles, launch_sweep
+
+    out = tmp_path_factory.mktemp("reference") / "out"
+    execution = Execution(
+        chunk=sweep_inputs.REFERENCE_CHUNK, batch=sweep_inputs.REFERENCE_BATCH, workers="auto"
+    )
+    launch_sweep(
+        sweep_inputs.tiny_spec(tiny_inputs),
+        out,
+        execution,
+        files=SweepFiles(tiny_inputs / "hw.yaml", tiny_inputs / "grid.yaml"),
+        planner=reference_planner,
+    )
+    return out
 
 
 def pytest_terminal_summary(terminalreporter, exitstatus, config) -> None:

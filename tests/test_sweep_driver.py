@@ -30,7 +30,7 @@ from typing import cast
 import numpy as np
 import pandas as pd
 import pytest
-from sweep_inputs import TINY_SETTINGS, write_inputs
+from sweep_inputs import tiny_spec
 
 from ladderjax.feasibility.holds import stack_stances
 from ladderjax.planner.holdspec import free_stance
@@ -47,7 +47,6 @@ from ladderjax.sweep import (
     SweepProgress,
     SweepSpec,
     drive,
-    load_sweep,
     sweep_problems,
 )
 from ladderjax.sweep.chunk import ChunkOutcome, commit_chunk
@@ -62,9 +61,8 @@ Chunk = tuple[SweepProblem, ...]
 
 
 @pytest.fixture(scope="module")
-def spec(tmp_path_factory: pytest.TempPathFactory) -> SweepSpec:
-    inputs = write_inputs(tmp_path_factory.mktemp("inputs"))
-    return load_sweep(inputs / "hw.yaml", inputs / "grid.yaml", None, (0, 1), TINY_SETTINGS)
+def spec(tiny_inputs: Path) -> SweepSpec:
+    return tiny_spec(tiny_inputs)
 
 
 @pytest.fixture(scope="module")

@@ -7,22 +7,20 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from sweep_inputs import TINY_SETTINGS, write_inputs
+import sweep_inputs
 
-from ladderjax.errors import ConfigError
-from ladderjax.sweep import Execution, SweepPhysics, SweepSpec, load_sweep
+from ladderjax.errors import ConfigError, LadderjaxError
+from ladderjax.sweep import Execution, SweepPhysics, SweepSpec, launch_sweep
 from ladderjax.sweep.execution import execution_record
 
 
 @pytest.fixture(scope="module")
-def inputs(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    return write_inputs(tmp_path_factory.mktemp("inputs"))
+def inputs(tiny_inputs: Path) -> Path:
+    return tiny_inputs
 
 
 def tiny_spec(inputs: Path, physics: SweepPhysics | None = None) -> SweepSpec:
-    return load_sweep(
-        inputs / "hw.yaml", inputs / "grid.yaml", None, (0,), TINY_SETTINGS, physics=physics
-    )
+    return sweep_inputs.tiny_spec(inputs, seeds=(0,), physics=physics)
 
 
 @pytest.mark.parametrize(
@@ -79,3 +77,12 @@ def test_execution_record(inputs: Path) -> None:
     record = execution_record(ray, plain)
     assert (record["backend"], record["address"], record["devices"]) == ("ray", "auto", "all")
     assert "physics_threads" not in record
+
+
+def test_window_needs_a_grid_planner(inputs: Path, tmp_path: Path) -> None:
+    """``--window`` drives a grid planner's coroutines on its engine: a stub planner in its
+    place is refused before the results folder is touched."""
+    out = tmp_path / "out"
+    with pytest.raises(LadderjaxError, match="--window"):
+        launch_sweep(tiny_spec(inputs), out, Execution(window=2), planner=lambda chunk: [])
+    assert not out.exists()

@@ -13,7 +13,10 @@
 - then the driver on the backend's executor (:func:`ladderjax.sweep.local.run_sweep`'s
   :class:`~ladderjax.sweep.local.LocalExecutor`, with several workers the
   :class:`~ladderjax.sweep.processes.ProcessExecutor`, or
-  :class:`~ladderjax.sweep.ray_backend.RayExecutor`).
+  :class:`~ladderjax.sweep.ray_backend.RayExecutor`), whose chunks the backend's own
+  :class:`~ladderjax.sweep.grid_planner.GridPlanner` plans unless the caller hands it a
+  planner (``planner``: one kept across sweeps of the same grid, or a stub that tests the
+  sweep's mechanics without planning).
 """
 
 from __future__ import annotations
@@ -24,12 +27,12 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import NamedTuple
 
-from ladderjax.errors import ConfigError, field_error
+from ladderjax.errors import ConfigError, LadderjaxError, field_error
 from ladderjax.sweep.continuous import ContinuousExecutor
 from ladderjax.sweep.devices import cpu_cores, select_devices
 from ladderjax.sweep.driver import Executor, SweepResult, drive
 from ladderjax.sweep.execution import AUTO, Execution, Platform, auto_workers, execution_record
-from ladderjax.sweep.grid_planner import GridPlanner
+from ladderjax.sweep.grid_planner import GridPlanner, PlanChunk
 from ladderjax.sweep.local import LocalExecutor
 from ladderjax.sweep.processes import ProcessExecutor
 from ladderjax.sweep.progress import SweepProgress
@@ -96,6 +99,7 @@ def launch_sweep(
     files: SweepFiles | None = None,
     progress: Callable[[SweepProgress], None] | None = None,
     started: Callable[[SweepStart], None] | None = None,
+    planner: PlanChunk | None = None,
 ) -> SweepResult:
     """Configure JAX, choose the devices and the executor, record them, run the sweep.
 
@@ -107,6 +111,11 @@ def launch_sweep(
         files: The input files, recorded as ``variants_file`` and ``ladders_file``.
         progress: Called at the start and after each chunk.
         started: Called once the devices are chosen, before the results folder is touched.
+        planner: Plans a chunk, in place of the backend's own
+            :class:`~ladderjax.sweep.grid_planner.GridPlanner` of ``spec`` (this process's on
+            the chosen devices; each worker's with ``--workers`` or Ray, pickled to them): a
+            planner kept across sweeps of one grid, or a stub. ``--window`` needs a
+            :class:`GridPlanner` (it drives the planner's coroutines on its engine).
 
     Returns:
         Where the table went and what was done.
@@ -128,23 +137,26 @@ def launch_sweep(
     threads = 1 if execution.physics_threads is None else execution.physics_threads
     executor: Executor
     if execution.backend == "local" and execution.n_workers > 1:
-        executor = ProcessExecutor(spec, out, execution)
+        executor = ProcessExecutor(spec, out, execution, planner)
         where = f"{execution.n_workers} worker processes"
     elif execution.backend == "local":
         devices = select_devices(execution.devices)
         execution = dataclasses.replace(execution, devices=len(devices))
-        planner = GridPlanner(spec, execution.batch, devices)
+        plan_chunk = GridPlanner(spec, execution.batch, devices) if planner is None else planner
         if execution.window > 1:
             if spec.mode != "batched":
                 raise field_error(
                     ConfigError, "--window", execution.window, "1 with --mode sequential"
                 )
-            executor = ContinuousExecutor(spec, out, planner, execution.window, threads, devices)
+            if not isinstance(plan_chunk, GridPlanner):
+                raise LadderjaxError("--window > 1 drives a GridPlanner's engine, not a stub")
+            window = execution.window
+            executor = ContinuousExecutor(spec, out, plan_chunk, window, threads, devices)
         else:
-            executor = LocalExecutor(spec, out, planner, threads, devices)
+            executor = LocalExecutor(spec, out, plan_chunk, threads, devices)
         where = f"{len(devices)} {devices[0].platform} device(s)"
     else:
-        executor = RayExecutor(spec, out, execution)  # a missing Ray is one line, here
+        executor = RayExecutor(spec, out, execution, planner)  # a missing Ray: one line, here
         where = f"Ray ({execution.address or 'local instance'})"
     record: dict[str, object] = {}
     if files is not None:
