@@ -1,8 +1,14 @@
 """Throughput of the planner's batched evaluator: IK (40 LM iterations) + feasibility check at
 two stances, per sample, for the placeHands destination of the stock robot on 75 deg / 0.25 m.
 
-Prints a table (batch, compile s, samples/s) and writes it to the path given as argv[1]
-(optional). Compile time is measured apart from execution. Run on a CPU or a GPU (device tool).
+    python benchmarks/planner_engine.py [OUT_FILE] [BATCHES] [RETRACT]
+
+BATCHES: comma-separated batch sizes (default 64,1024); RETRACT: ``retract`` also runs the
+retraction of the collided samples (as the planner's destination requests do), else IK + check.
+Prints a table (batch, compile s, seconds per round, samples/s) and writes it to OUT_FILE after
+each batch (a batch that runs out of memory is reported and ends the table). Compile time is
+measured apart from execution. Run on a CPU or a GPU (device tool): the round time against the
+batch says how many problems' samples one engine round can serve at about the same latency.
 """
 
 from __future__ import annotations
@@ -24,8 +30,12 @@ from ladderjax.variants.hardware import HardwareVariant
 def main() -> None:
     jax.config.update("jax_enable_x64", True)  # the check runs in float64
     batches = [int(b) for b in (sys.argv[2].split(",") if len(sys.argv) > 2 else ["64", "1024"])]
+    retract = len(sys.argv) > 3 and sys.argv[3] == "retract"
     settings = PlannerSettings()
-    lines = [f"device: {jax.devices()[0].device_kind}", "batch  compile_s  samples_per_s"]
+    lines = [
+        f"device: {jax.devices()[0].device_kind}; retraction: {'on' if retract else 'off'}",
+        "batch  compile_s  round_s  samples_per_s",
+    ]
     for batch in batches:
         setup = build_setup([LadderSpec()], [HardwareVariant()], settings, batch=batch)
         p = setup.problems[0]
@@ -34,23 +44,34 @@ def main() -> None:
         seed = p.seeds[0][0]
         q = perturb(p, problem_rng(p, 0), seed, batch, settings)
         req = request(p, stance_of(holds), (stance_of(land),), free_stance(), q,
-                       np.repeat(seed[None], batch, 0), 40, "any", retract=False)  # fmt: skip
-        t0 = time.perf_counter()
-        setup.engine.evaluate(req)
-        compile_s = time.perf_counter() - t0
-        t0 = time.perf_counter()
-        reps = 3
-        for _ in range(reps):
-            r = setup.engine.evaluate(req)
-        rate = reps * batch / (time.perf_counter() - t0)
+                       np.repeat(seed[None], batch, 0), 40, "any", retract=retract)  # fmt: skip
+        try:
+            t0 = time.perf_counter()
+            setup.engine.evaluate(req)
+            compile_s = time.perf_counter() - t0
+            t0 = time.perf_counter()
+            reps = 3
+            for _ in range(reps):
+                r = setup.engine.evaluate(req)
+        except Exception as exc:  # out of device memory: report it and end the table
+            lines.append(f"{batch:>5}  failed: {type(exc).__name__}: {str(exc)[:200]}")
+            print(lines[-1], flush=True)
+            _write(lines)
+            break
+        round_s = (time.perf_counter() - t0) / reps
         lines.append(
-            f"{batch:>5}  {compile_s:9.1f}  {rate:13.0f}  (feasible {int(r.feasible.sum())})"
+            f"{batch:>5}  {compile_s:9.1f}  {round_s:7.3f}  {batch / round_s:13.0f}"
+            f"  (feasible {int(r.feasible.sum())})"
         )
         print(lines[-1], flush=True)
-        if len(sys.argv) > 1:
-            with open(sys.argv[1], "w") as f:
-                f.write("\n".join(lines) + "\n")
+        _write(lines)
     print("\n".join(lines))
+
+
+def _write(lines: list[str]) -> None:
+    if len(sys.argv) > 1:
+        with open(sys.argv[1], "w") as f:
+            f.write("\n".join(lines) + "\n")
 
 
 if __name__ == "__main__":
