@@ -260,6 +260,7 @@ def _synthetic_grip(done) -> pd.DataFrame:
     extra["grip_needed_lo_nm"] = 10.0
     extra["grip_strong_success"] = False
     extra["grip_strong_completed"] = 0
+    extra["grip_strong_failure_mode"] = "other"  # a failure mode is 'completed' only on success
     return validate_results(pd.concat([table, extra], ignore_index=True))
 
 

@@ -4,6 +4,11 @@ robot's position servos and closing fingers in MuJoCo C or MJX, and measure what
 Public API, one name per line.
 """
 
+from .failure import FAILURE_MODES as FAILURE_MODES
+from .failure import FailureMode as FailureMode
+from .failure import FailureThresholds as FailureThresholds
+from .failure import FailureTrace as FailureTrace
+from .failure import first_failure as first_failure
 from .grasp import HandDrift as HandDrift
 from .grasp import closing_drift as closing_drift
 from .grasp import placed_hands as placed_hands

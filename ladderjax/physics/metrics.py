@@ -10,10 +10,18 @@ Limb bodies: a hand is the subtree of its wrist-pitch body (housing, palm, finge
 the subtree of its ankle-roll body (ankle housing, sole). A contact of a limb with the world
 geom its hold names (in the stance of the current segment, at either end) is planned; every
 other robot-world contact with at least ``thresholds.contact_force_n`` is unplanned.
+
+The same records give the :class:`.failure.FailureTrace` (:func:`failure_trace`) from which
+:func:`.failure.first_failure` names the first failure (``Outcome.failure``): besides the
+outcome's own measures, the torso's pitch and displacement from its plan relative to the ladder
+(the ladder plane's normal, toward the robot's side) and the lower legs' contacts with the
+ladder (a lower leg is the subtree of the knee-pitch body without the foot: the shin's bands and
+the ankle-pitch housing; the ladder is its body's rungs and stringers).
 """
 
 from __future__ import annotations
 
+import logging
 from dataclasses import dataclass, replace
 
 import mujoco
@@ -21,14 +29,26 @@ import numpy as np
 
 from ladderjax.feasibility.holds import LIMBS, NO_GEOM, Stance, limb_side
 from ladderjax.feasibility.pairs import subtree_bodies
+from ladderjax.ladder.build import ladder_names
+from ladderjax.physics.failure import (
+    COMPLETED,
+    OTHER,
+    FailureMode,
+    FailureThresholds,
+    FailureTrace,
+    WindowTrace,
+    first_failure,
+)
+from ladderjax.physics.model import ladder_from_dict
 from ladderjax.physics.outcome import Outcome, PrimitiveOutcome, UnplannedContact
 from ladderjax.physics.schedule import Schedule, interpolate
 from ladderjax.physics.settings import PhysicsSettings, Thresholds
 from ladderjax.physics.trajectory import Trajectory
 from ladderjax.planner.plan import Plan
-from ladderjax.robot.names import BODY_JOINTS, ROOT_BODY, ROOT_JOINT, WRIST_BODY
+from ladderjax.robot.names import BODY_JOINTS, ROOT_BODY, ROOT_JOINT, SHIN_BODY, SIDES, WRIST_BODY
 
 _ANKLE_ROLL_BODY = {"R": "Body_RAR", "L": "Body_LAR"}
+log = logging.getLogger(__name__)
 
 
 def exceeds(value: float, limit: float) -> bool:
@@ -77,6 +97,8 @@ class _Frames:
     limb_force_n: np.ndarray  # (F, 5): norm of the net contact force on 4 limbs + the rest
     torque_nm: np.ndarray  # (F, nu)
     unplanned: list[list[tuple[int, int, float]]]  # per record: (robot geom, world geom, N)
+    pitch_back_deg: np.ndarray  # (F,) torso pitch from plan, + away from the ladder
+    away_m: np.ndarray  # (F,) torso displacement from plan along the ladder's outward normal
 
 
 def _planned_root(schedule: Schedule, root_adr: int, t_s: np.ndarray) -> np.ndarray:
@@ -98,6 +120,21 @@ def _intended(plan: Plan, schedule: Schedule, t_s: float) -> set[tuple[int, int]
             if bool(plan.stances.active[sid, limb]) and geom != NO_GEOM:
                 out.add((limb, geom))
     return out
+
+
+def _away_normal(plan: Plan) -> np.ndarray:
+    """(3,) unit normal of the ladder plane pointing to the robot's side: ``(-sin a, 0, cos a)``
+    for incline ``a`` (the stringers rise along ``(cos a, 0, sin a)`` from the robot's +x)."""
+    a = ladder_from_dict(plan.ladder).incline_rad
+    return np.array([-np.sin(a), 0.0, np.cos(a)])
+
+
+def _pitch_deg(up: np.ndarray, away: np.ndarray) -> float:
+    """Angle of ``up`` from vertical in the plane of ``away``'s horizontal direction, positive
+    leaning that way."""
+    h = np.array([away[0], away[1], 0.0])
+    h /= np.linalg.norm(h)
+    return float(np.degrees(np.arctan2(up @ h, up[2])))
 
 
 def _replay(
@@ -123,6 +160,9 @@ def _replay(
     force = np.zeros((n, len(LIMBS) + 1))
     torque = np.zeros((n, model.nu))
     unplanned: list[list[tuple[int, int, float]]] = [[] for _ in range(n)]
+    normal = _away_normal(plan)
+    pitch_back = np.full(n, np.nan)
+    away = np.full(n, np.nan)
     wrench = np.zeros(6)
     for f in range(n):
         if not finite[f]:
@@ -139,7 +179,10 @@ def _replay(
         up = data.xmat[torso].reshape(3, 3)[:, 2]
         mat = np.zeros(9)
         mujoco.mju_quat2Mat(mat, planned[f, 3:])
-        tilt[f] = np.degrees(np.arccos(np.clip(up @ mat.reshape(3, 3)[:, 2], -1.0, 1.0)))
+        planned_up = mat.reshape(3, 3)[:, 2]
+        tilt[f] = np.degrees(np.arccos(np.clip(up @ planned_up, -1.0, 1.0)))
+        pitch_back[f] = _pitch_deg(up, normal) - _pitch_deg(planned_up, normal)
+        away[f] = float((data.xpos[torso] - planned[f, :3]) @ normal)
         torque[f] = data.actuator_force
         intended = None
         net = np.zeros((len(LIMBS) + 1, 3))
@@ -164,7 +207,7 @@ def _replay(
             if limb < 0 or (limb, wg) not in intended:
                 unplanned[f].append((rg, wg, fn))
         force[f] = np.linalg.norm(net, axis=1)
-    return _Frames(finite, ctrl_ok, points, drop, tilt, force, torque, unplanned)
+    return _Frames(finite, ctrl_ok, points, drop, tilt, force, torque, unplanned, pitch_back, away)
 
 
 def _merge_unplanned(
@@ -191,19 +234,8 @@ def _point_err(frames: _Frames, st: Stance, f: int, sid: int, limb: int) -> floa
     return float(np.max(err[mask]))
 
 
-def _primitive(
-    model: mujoco.MjModel,
-    plan: Plan,
-    schedule: Schedule,
-    traj: Trajectory,
-    frames: _Frames,
-    p: int,
-    th: Thresholds,
-) -> PrimitiveOutcome:
-    status = plan.primitives[p]
-    start, end = float(schedule.primitive_start_s[p]), float(schedule.primitive_end_s[p])
-    t = traj.t_s
-    sel = (t >= start - 1e-9) & (t <= end + 1e-9)
+def _limbs(plan: Plan, p: int) -> tuple[int, list[int], list[int]]:
+    """Primitive ``p``'s destination stance, its moving limbs and its holding limbs."""
     st = plan.stances
     idx = np.flatnonzero(np.asarray(plan.primitive_id) == p)
     before, dest = int(plan.stance_id[idx[0] - 1]), int(plan.stance_id[idx[-1]])
@@ -215,6 +247,42 @@ def _primitive(
             st.point_world_m[before, limb], st.point_world_m[dest, limb], atol=1e-6
         )
         (support if same else moving).append(limb)
+    return dest, moving, support
+
+
+def _window(schedule: Schedule, t: np.ndarray, p: int) -> tuple[float, float, np.ndarray]:
+    """Primitive ``p``'s window: start, end and its records (mask)."""
+    start, end = float(schedule.primitive_start_s[p]), float(schedule.primitive_end_s[p])
+    return start, end, (t >= start - 1e-9) & (t <= end + 1e-9)
+
+
+def _slip_series(frames: _Frames, st: Stance, sel: np.ndarray, dest: int, limb: int) -> np.ndarray:
+    """(F,) largest displacement of the limb's contact points from the window's first record
+    (NaN outside the window, and where a record is not finite)."""
+    out = np.full(len(sel), np.nan)
+    if not sel.any():
+        return out
+    f_start = int(np.flatnonzero(sel)[0])
+    mask = st.contact_mask[dest, limb]
+    disp = frames.points_m[sel, dest, limb] - frames.points_m[f_start, dest, limb]
+    out[sel] = np.linalg.norm(disp, axis=-1)[:, mask].max(axis=1)
+    return out
+
+
+def _primitive(
+    model: mujoco.MjModel,
+    plan: Plan,
+    schedule: Schedule,
+    traj: Trajectory,
+    frames: _Frames,
+    p: int,
+    th: Thresholds,
+) -> PrimitiveOutcome:
+    status = plan.primitives[p]
+    t = traj.t_s
+    start, end, sel = _window(schedule, t, p)
+    st = plan.stances
+    dest, moving, support = _limbs(plan, p)
     base = PrimitiveOutcome(status.name, status.cycle, False, "", start, end)
     if end > t[-1] + 1e-9:
         return replace(base, reason="beyond the simulated horizon")
@@ -222,13 +290,11 @@ def _primitive(
         bad = float(t[sel][~frames.finite[sel]][0])
         return replace(base, reason=f"diverged at {bad:.3f} s")
     f_end = int(np.flatnonzero(sel)[-1])
-    f_start = int(np.flatnonzero(sel)[0])
     reach = {LIMBS[limb]: _point_err(frames, st, f_end, dest, limb) for limb in moving}
-    slip = {}
-    for limb in support:
-        mask = st.contact_mask[dest, limb]
-        disp = frames.points_m[sel, dest, limb] - frames.points_m[f_start, dest, limb]
-        slip[LIMBS[limb]] = float(np.linalg.norm(disp, axis=-1)[:, mask].max())
+    slip = {
+        LIMBS[limb]: float(np.max(_slip_series(frames, st, sel, dest, limb)[sel]))
+        for limb in support
+    }
     drop = float(np.max(frames.torso_drop_m[sel]))
     tilt = float(np.max(frames.torso_tilt_deg[sel]))
     unplanned = _merge_unplanned(model, frames, t, sel)
@@ -265,6 +331,84 @@ def _primitive(
     )
 
 
+def _lower_legs_and_ladder(model: mujoco.MjModel) -> tuple[np.ndarray, np.ndarray]:
+    """(nbody,) bool: the lower legs' bodies (knee-pitch subtrees without the feet), and the
+    ladder's (none in a model without one)."""
+    limb_of = limb_bodies(model)
+    leg = np.zeros(model.nbody, dtype=bool)
+    for side in SIDES:
+        leg[sorted(subtree_bodies(model, model.body(SHIN_BODY[side]).id))] = True
+    leg &= limb_of < 0
+    ladder = np.zeros(model.nbody, dtype=bool)
+    try:
+        root = model.body(ladder_names(0).body).id
+    except KeyError:
+        return leg, ladder
+    ladder[sorted(subtree_bodies(model, root))] = True
+    return leg, ladder
+
+
+def _trace(
+    model: mujoco.MjModel, plan: Plan, schedule: Schedule, traj: Trajectory, frames: _Frames
+) -> FailureTrace:
+    t = traj.t_s
+    n = len(t)
+    leg, ladder = _lower_legs_and_ladder(model)
+    body = model.geom_bodyid
+    leg_n, other_n = np.zeros(n), np.zeros(n)
+    leg_pair, other_pair = [""] * n, [""] * n
+    for f, contacts in enumerate(frames.unplanned):
+        for rg, wg, fn in contacts:
+            on_ladder = bool(leg[body[rg]] and ladder[body[wg]])
+            force, pairs = (leg_n, leg_pair) if on_ladder else (other_n, other_pair)
+            if fn > force[f]:
+                force[f] = fn
+                pairs[f] = f"{model.geom(rg).name} / {model.geom(wg).name}"
+    st = plan.stances
+    windows = []
+    for p in range(len(schedule.primitive_end_s)):
+        status = plan.primitives[p]
+        start, end, sel = _window(schedule, t, p)
+        dest, moving, support = _limbs(plan, p)
+        measured = end <= t[-1] + 1e-9 and bool(sel.any())
+        f_end = int(np.flatnonzero(sel)[-1]) if measured else 0
+        reach = {
+            LIMBS[limb]: _point_err(frames, st, f_end, dest, limb) if measured else float("nan")
+            for limb in moving
+        }
+        slip = {LIMBS[limb]: _slip_series(frames, st, sel, dest, limb) for limb in support}
+        windows.append(WindowTrace(status.name, status.cycle, start, end, slip, reach))
+    corrupt = non_finite_field(plan)
+    return FailureTrace(
+        t_s=t,
+        finite=frames.finite,
+        torso_drop_m=frames.torso_drop_m,
+        torso_tilt_deg=frames.torso_tilt_deg,
+        pitch_back_deg=frames.pitch_back_deg,
+        away_m=frames.away_m,
+        lower_leg_force_n=leg_n,
+        lower_leg_pair=tuple(leg_pair),
+        other_unplanned_n=other_n,
+        other_unplanned_pair=tuple(other_pair),
+        windows=tuple(windows),
+        duration_s=float(schedule.duration_s),
+        plan_fault="" if corrupt is None else f"the plan holds a non-finite value in {corrupt}",
+    )
+
+
+def failure_trace(
+    model: mujoco.MjModel,
+    plan: Plan,
+    schedule: Schedule,
+    traj: Trajectory,
+    settings: PhysicsSettings,
+) -> FailureTrace:
+    """What one recorded rollout measured, record by record, for
+    :func:`.failure.first_failure` (arguments as :func:`outcome`)."""
+    frames = _replay(model, plan, schedule, traj, settings.thresholds)
+    return _trace(model, plan, schedule, traj, frames)
+
+
 def outcome(
     model: mujoco.MjModel,
     plan: Plan,
@@ -273,6 +417,7 @@ def outcome(
     settings: PhysicsSettings,
     backend: str,
     variant: str,
+    failure_thresholds: FailureThresholds | None = None,
 ) -> Outcome:
     """The outcome of one recorded rollout (module docstring).
 
@@ -282,6 +427,8 @@ def outcome(
         traj: The recorded rollout.
         settings: Physics settings (thresholds).
         backend: Backend name, for the record; ``variant`` the variant's name.
+        failure_thresholds: The failure modes' onset thresholds (default:
+            ``FailureThresholds()``).
 
     Returns:
         The outcome.
@@ -330,6 +477,13 @@ def outcome(
         reason = f"fell (torso {drop:.3f} m low, tilted {tilt:.1f} deg)"
     if corrupt is not None:
         reason = reason or corrupt
+    failure = first_failure(_trace(model, plan, schedule, traj, frames), th, failure_thresholds)
+    if reason and failure.mode == COMPLETED:  # not expected: the same criteria (failure.py)
+        log.warning("failure modes missed a failure: %s", reason)
+        failure = FailureMode(OTHER, detail=reason)
+    elif not reason and failure.mode != COMPLETED:
+        log.warning("failure modes named a success %s: %s", failure.mode, failure.detail)
+        failure = FailureMode(COMPLETED)
     return Outcome(
         success=not reason,
         reason=reason,
@@ -355,4 +509,5 @@ def outcome(
         wall_s=traj.wall_s,
         backend=backend,
         variant=variant,
+        failure=failure,
     )

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from ladderjax.physics.failure import FailureMode
+
 
 @dataclass(frozen=True)
 class UnplannedContact:
@@ -80,6 +82,10 @@ class Outcome:
             rollout (the batch's when batched).
         backend: ``mujoco`` or ``mjx``.
         variant: Name of the hardware variant.
+        failure: The first failure in time, named like the method's failure modes
+            (:mod:`.failure`: ``mode`` one of ``FAILURE_MODES``, ``completed`` exactly on
+            success; the primitive and time where it was first seen; what was measured).
+            ``reason`` stays the free-text account of the first failing primitive.
     """
 
     success: bool
@@ -101,3 +107,4 @@ class Outcome:
     wall_s: float
     backend: str
     variant: str
+    failure: FailureMode

@@ -25,7 +25,8 @@ from ladderjax.feasibility.holds import NO_GEOM
 from ladderjax.ladder.spec import LadderSpec
 from ladderjax.physics.backend_mjx import rollout_mjx
 from ladderjax.physics.backend_mujoco import rollout_mujoco
-from ladderjax.physics.metrics import outcome
+from ladderjax.physics.failure import FailureTrace
+from ladderjax.physics.metrics import failure_trace, outcome
 from ladderjax.physics.model import ladder_from_dict, physics_model, variant_from_dict
 from ladderjax.physics.outcome import Outcome
 from ladderjax.physics.schedule import Schedule, build_schedule
@@ -117,6 +118,11 @@ class Rollout(NamedTuple):
             self.backend,
             self.variant.name,
         )
+
+    def trace(self, settings: PhysicsSettings) -> FailureTrace:
+        """What the rollout measured, record by record, from which its failure mode is named
+        (:func:`.metrics.failure_trace`, :func:`.failure.first_failure`)."""
+        return failure_trace(self.model, self.plan, self.schedule, self.trajectory, settings)
 
 
 def _check_backend(backend: str) -> None:

@@ -17,6 +17,7 @@ import numpy as np
 import pandas as pd
 
 from ladderjax.report._figure import new_figure, save_figure
+from ladderjax.report.failures import FAILURE_NOTE, failure_counts, failure_rows, shown_modes
 from ladderjax.report.heatmaps import cell_edges, ladder_axes
 from ladderjax.report.table import (
     GRIP_SETTINGS,
@@ -166,9 +167,9 @@ def grip_markdown(df: pd.DataFrame, images: bool = True) -> list[str]:
         f"`ladderjax validate-grid`: every planned run rolled out in physics with each grip "
         f"({settings}), its own variant otherwise; counted like the planned primitives.",
         "",
-        "### Finger torque a climb needs",
-        "",
     ]
+    lines += grip_failure_markdown(df)
+    lines += ["### Finger torque a climb needs", ""]
 
     def nm(v: float) -> str:
         return "-" if not np.isfinite(v) else f"{v:.3g}"
@@ -198,6 +199,22 @@ def grip_markdown(df: pd.DataFrame, images: bool = True) -> list[str]:
     if images:
         lines += [f"![grip heatmap]({GRIP_HEATMAP_PNG})", ""]
     return lines
+
+
+def grip_failure_markdown(df: pd.DataFrame) -> list[str]:
+    """The section "First failure modes per grip setting" (lines, ending with a blank one)."""
+    per_grip = {grip: failure_counts(df, f"grip_{grip}") for grip in GRIP_SETTINGS}
+    counts = pd.concat(list(per_grip.values()), ignore_index=True)
+    modes = shown_modes(counts)
+    rows = []
+    for grip, table in per_grip.items():
+        for cells in failure_rows(table, modes):
+            rows.append([cells[0], grip, *cells[1:]])
+    order = {v: i for i, v in enumerate(variant_order(df))}
+    rows.sort(key=lambda r: order[str(r[0])])  # variant-major, grips in GRIP_SETTINGS order
+    lines = ["### First failure modes per grip setting", ""]
+    lines += _table(["variant", "grip", "runs rolled out", *modes], rows)
+    return [*lines, "", FAILURE_NOTE, ""]
 
 
 class NeededGrid(NamedTuple):

@@ -14,13 +14,19 @@ from pandas.api import types as pdt
 
 from ladderjax.errors import ConfigError, field_error
 from ladderjax.report.table import (
+    BESIDE_GROUPS,
     BLOCKING_CONSTRAINTS,
     BLOCKING_STAGES,
+    FAILURE_MODE_COLUMNS,
+    FAILURE_UNKNOWN,
+    FAILURE_VALUES,
     GRIP_SEARCH_STATES,
     GRIP_SETTINGS,
+    MISSING_READS_AS,
     N_FULL_CYCLE,
     N_MOUNT,
     OPTIONAL_GROUPS,
+    PHYSICS_FAILURE_COLUMNS,
     PLAN_COLUMNS,
     REJECTED_COLUMNS,
     RESULT_COLUMNS,
@@ -50,6 +56,7 @@ _ALLOWED_VALUES: dict[str, tuple[str, ...]] = {
     "blocking_stage": ("", *BLOCKING_STAGES),
     "blocking_constraint": ("", *BLOCKING_CONSTRAINTS),
     "grip_search": GRIP_SEARCH_STATES,
+    **dict.fromkeys(FAILURE_MODE_COLUMNS, FAILURE_VALUES),
 }
 # The ladder's ranges (ladderjax.ladder.spec.LadderSpec: incline 45..90 deg, rung spacing in
 # (0, 1] m): (low, high, low excluded). Kept here: the report imports nothing of the model.
@@ -60,6 +67,7 @@ _RANGES: dict[str, tuple[float, float, bool]] = {
 # Columns that may hold NaN (a run that never reported a time; a row not validated).
 _NAN_ALLOWED = frozenset(
     {"plan_time_s", "physics_peak_torque_fraction", "grip_needed_nm", "grip_needed_lo_nm"}
+    | {name for name in MISSING_READS_AS if name.endswith("_failure_s")}
 )
 
 
@@ -153,6 +161,14 @@ def _check_values(df: pd.DataFrame, where: str) -> None:
         _check_physics(df, n_planned, where)
     if has_grip(df):
         _check_grip(df, n_planned, where)
+    for mode, success in FAILURE_MODE_COLUMNS.items():
+        if mode in df.columns and success in df.columns:
+            known = df[mode].to_numpy() != FAILURE_UNKNOWN
+            wrong = known & ((df[mode].to_numpy() == "completed") != df[success].to_numpy())
+            if wrong.any():
+                i = int(np.argmax(wrong))
+                allowed = f"'completed' exactly where {success} (= {bool(df[success].iloc[i])})"
+                raise _bad(mode, df[mode].iloc[i], allowed, where)
     for name in VARIANT_COLUMNS:
         n_values = df.groupby("variant", sort=False)[name].nunique(dropna=False)
         several = n_values.to_numpy() > 1
@@ -235,7 +251,10 @@ def validate_results(df: pd.DataFrame, where: str = "") -> pd.DataFrame:
     The optional groups (:data:`OPTIONAL_GROUPS`: the physics columns, the grip protocol's)
     are each all present or all absent; when present, ``0 <= physics_completed <= n_planned``
     (equal on ``physics_success``), the same of each grip setting, and ``grip_needed_nm`` is a
-    torque exactly where ``grip_search`` is ``'found'``.
+    torque exactly where ``grip_search`` is ``'found'``. Their failure columns
+    (:data:`MISSING_READS_AS`, beside or in the group) may be missing (tables written before
+    them; the report reads them as ``'unknown'``) and are checked when present: a known
+    failure mode, ``'completed'`` exactly on success.
 
     Args:
         df: The table; extra columns are kept as they are.
@@ -262,11 +281,13 @@ def validate_results(df: pd.DataFrame, where: str = "") -> pd.DataFrame:
         if not found:
             continue
         for col in group_columns:
-            if col.name not in present:
+            if col.name not in present and col.name not in MISSING_READS_AS:
                 together = f" (the {group} columns come together; found {found[0]})"
                 allowed = f"{_KIND_DOC[col.kind]}: {col.doc}{together}"
                 raise _bad(col.name, "<missing>", allowed, where)
-        columns += group_columns
+        # A failure column of a table written before it stays missing (it reads as unknown).
+        with_group = group_columns + BESIDE_GROUPS.get(group, ())
+        columns += tuple(c for c in with_group if c.name in present)
     out = df.reset_index(drop=True)
     for col in columns:
         out[col.name] = _coerce(column(out, col.name), col, where)
@@ -297,9 +318,10 @@ def read_results(path: str | Path) -> pd.DataFrame:
         if suffix == ".parquet":
             df = pd.read_parquet(path)
         else:
-            str_columns = [c.name for c in RESULT_COLUMNS if c.kind == "str"]
+            every = (*RESULT_COLUMNS, *PHYSICS_FAILURE_COLUMNS)
+            str_columns = [c.name for c in every if c.kind == "str"]
             # '' is a real value of the blocking columns: only numeric columns may read as NaN.
-            na_columns = [c.name for c in RESULT_COLUMNS if c.kind in ("float", "int")]
+            na_columns = [c.name for c in every if c.kind in ("float", "int")]
             df = pd.read_csv(
                 path,
                 dtype=dict.fromkeys(str_columns, "str"),

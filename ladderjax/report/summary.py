@@ -21,6 +21,7 @@ import numpy as np
 import pandas as pd
 
 from ladderjax.report.attribution import attribution_table, plot_attribution
+from ladderjax.report.failures import FAILURE_NOTE, failure_counts, failure_rows, shown_modes
 from ladderjax.report.grip import GRIP_HEATMAP_PNG, grip_markdown, plot_grip_heatmap
 from ladderjax.report.heatmaps import plot_heatmaps
 from ladderjax.report.results_file import read_results, validate_results
@@ -211,6 +212,17 @@ def _physics_markdown(summary: pd.DataFrame) -> list[str]:
     return lines
 
 
+def _physics_failure_markdown(df: pd.DataFrame) -> list[str]:
+    """The section "First failure modes in physics" (lines, ending with a blank one)."""
+    counts = failure_counts(df, "physics")
+    modes = shown_modes(counts)
+    lines = ["### First failure modes in physics", ""]
+    lines.append(
+        _markdown_table(["variant", "runs rolled out", *modes], failure_rows(counts, modes))
+    )
+    return [*lines, "", FAILURE_NOTE, ""]
+
+
 def summary_markdown(
     df: pd.DataFrame, images: bool = True, source: str = "", baseline: str = "stock"
 ) -> str:
@@ -276,6 +288,7 @@ def summary_markdown(
     physics = has_physics(df)
     if physics:
         lines += _physics_markdown(summary)
+        lines += _physics_failure_markdown(df)
     if has_grip(df):
         lines += grip_markdown(df, images=images)
     lines += ["## Variants", ""]

@@ -11,6 +11,13 @@ validation (and those written before it existed) stay valid. So are the grip pro
 columns (:data:`GRIP_COLUMNS`, ``ladderjax validate-grid``: the outcome with each grip setting
 of :data:`GRIP_SETTINGS` and the finger torque each plan needs), in ``results_grip.parquet``.
 
+The first failure of each rollout, named (:data:`FAILURE_MODES`), has three columns per rollout:
+``<prefix>_failure_mode``, ``_failure_primitive`` and ``_failure_s``: beside the physics columns
+(:data:`PHYSICS_FAILURE_COLUMNS`, ``physics_``) and, per grip setting, among the grip columns
+(``grip_<setting>_``). Tables written before they existed stay readable: where their group is
+present they may be missing, and then read as :data:`FAILURE_UNKNOWN` ('' and NaN;
+:data:`MISSING_READS_AS`, :func:`failure_column`).
+
 A ladder is identified by ``(incline_deg, rung_spacing_m)``; a variant by ``variant`` (its
 parameters sit beside it on every row and must agree between its rows).
 """
@@ -72,6 +79,54 @@ class Column(NamedTuple):
 
 # ``physics_reason`` of a row whose plan has no primitive to execute (nothing was validated).
 NO_PLAN = "no plan"
+# The first failure of a rollout in physics (ladderjax.physics.failure.FAILURE_MODES, the same
+# names in the same order; kept here: the report imports nothing of the model).
+FAILURE_MODES: tuple[str, ...] = (
+    "completed",
+    "lower_leg_on_ladder",
+    "landed_off_target",
+    "foot_slipped",
+    "hand_slipped",
+    "tipped_back",
+    "unstable",
+    "other",
+)
+# The mode of a table written before the failure columns existed.
+FAILURE_UNKNOWN = "unknown"
+# What a failure-mode column may hold: a mode, unknown, or NO_PLAN (not rolled out).
+FAILURE_VALUES: tuple[str, ...] = (*FAILURE_MODES, FAILURE_UNKNOWN, NO_PLAN)
+
+
+def failure_columns(prefix: str, doc: str, optional: bool = True) -> tuple[Column, ...]:
+    """``<prefix>_failure_mode``, ``_failure_primitive``, ``_failure_s`` of one rollout."""
+    return (
+        Column(
+            f"{prefix}_failure_mode",
+            "str",
+            f"first failure in time {doc}: one of {list(FAILURE_MODES)} ('completed' exactly "
+            f"on success; {NO_PLAN!r} when not rolled out, {FAILURE_UNKNOWN!r} in tables "
+            "written before the column)",
+            optional,
+        ),
+        Column(
+            f"{prefix}_failure_primitive",
+            "str",
+            f"primitive in whose window it was first seen {doc} ('' on success, not rolled out, "
+            "unknown, or outside every primitive's window)",
+            optional,
+        ),
+        Column(
+            f"{prefix}_failure_s",
+            "float",
+            f"simulated time it was first seen {doc}, s (NaN on success, not rolled out, unknown)",
+            optional,
+        ),
+    )
+
+
+# Beside PHYSICS_COLUMNS (not in the group: a table of ``sweep --validate`` without them reads
+# them as unknown).
+PHYSICS_FAILURE_COLUMNS: tuple[Column, ...] = failure_columns("physics", "in physics")
 
 PLAN_COLUMNS: tuple[Column, ...] = (
     Column("variant", "str", "hardware variant name (configs/hardware.yaml)"),
@@ -174,6 +229,7 @@ def _grip_setting_columns(name: str, doc: str) -> tuple[Column, ...]:
             f"first physics failure with {doc} ('' on success, {NO_PLAN!r} when not rolled out)",
             True,
         ),
+        *failure_columns(f"grip_{name}", f"with {doc}"),
     )
 
 
@@ -202,10 +258,29 @@ GRIP_COLUMNS: tuple[Column, ...] = (
     Column("grip_rollouts", "int", "rollouts the row took in the grip protocol", True),
 )
 RESULT_COLUMNS: tuple[Column, ...] = PLAN_COLUMNS + PHYSICS_COLUMNS + GRIP_COLUMNS
-# The optional groups: each is all present or all absent.
+# The optional groups: each is all present or all absent (but MISSING_READS_AS).
 OPTIONAL_GROUPS: dict[str, tuple[Column, ...]] = {
     "physics": PHYSICS_COLUMNS,
     "grip": GRIP_COLUMNS,
+}
+# Columns that come with a group without being in it (checked with it when present).
+BESIDE_GROUPS: dict[str, tuple[Column, ...]] = {"physics": PHYSICS_FAILURE_COLUMNS}
+
+
+def _unknown(col: Column) -> object:
+    if col.kind == "float":
+        return float("nan")
+    return FAILURE_UNKNOWN if col.name.endswith("_failure_mode") else ""
+
+
+# Failure columns a table of a group may lack (written before them): what they read as.
+MISSING_READS_AS: dict[str, object] = {
+    c.name: _unknown(c) for c in (*PHYSICS_FAILURE_COLUMNS, *GRIP_COLUMNS) if "_failure_" in c.name
+}
+# Every failure-mode column, with the success column it must agree with.
+FAILURE_MODE_COLUMNS: dict[str, str] = {
+    "physics_failure_mode": "physics_success",
+    **{f"grip_{name}_failure_mode": f"grip_{name}_success" for name in GRIP_SETTINGS},
 }
 
 
@@ -214,6 +289,14 @@ def column(df: pd.DataFrame, name: str) -> pd.Series:
     series = df[name]
     assert isinstance(series, pd.Series), name
     return series
+
+
+def failure_column(df: pd.DataFrame, name: str) -> pd.Series:
+    """Failure column ``name`` of ``df``; where the table has none (written before it), what
+    it reads as (:data:`MISSING_READS_AS`: ``'unknown'``, '' or NaN) on every row."""
+    if name in set(map(str, df.columns)):
+        return column(df, name)
+    return pd.Series([MISSING_READS_AS[name]] * len(df), index=df.index, name=name)
 
 
 def has_physics(df: pd.DataFrame) -> bool:

@@ -11,6 +11,8 @@ Layout it adds to ``RESULTS_DIR/``::
 
     grip_protocol/resolved_config.json   the protocol's settings (physics, torques, bisection)
     grip_protocol/rows/<key>.json        one finished row's grip columns, written when done
+                                         (with each setting's first failure mode, whose
+                                         onset thresholds the resolved config records)
     results_grip.parquet, .csv           the results table with the grip columns joined
 
 A row's file is written (to a temporary name, then renamed) as soon as the row is done, and
@@ -35,6 +37,7 @@ from typing import Any, Literal, NamedTuple
 import pandas as pd
 
 from ladderjax.errors import ConfigError, field_error
+from ladderjax.physics.failure import FailureThresholds
 from ladderjax.physics.grip import REAL_THUMB_RATIO, grip_strength
 from ladderjax.physics.model import variant_from_dict
 from ladderjax.physics.outcome import Outcome
@@ -200,6 +203,21 @@ def _with_grip(variant: HardwareVariant, name: str, finger_nm: float, thumb_nm: 
     )
 
 
+def failure_values(prefix: str, o: Outcome | None) -> dict[str, Any]:
+    """``<prefix>_failure_mode``, ``_failure_primitive`` and ``_failure_s`` of a rollout's
+    outcome (``Outcome.failure``; :data:`NO_PLAN`, '' and NaN when not rolled out): the failure
+    columns of :func:`ladderjax.report.table.failure_columns`."""
+    if o is None:
+        mode, primitive, time_s = NO_PLAN, "", math.nan
+    else:
+        mode, primitive, time_s = o.failure.mode, o.failure.primitive, o.failure.time_s
+    return {
+        f"{prefix}_failure_mode": str(mode),
+        f"{prefix}_failure_primitive": str(primitive),
+        f"{prefix}_failure_s": float(time_s),
+    }
+
+
 def _outcome_columns(name: str, torques: tuple[float, float], o: Outcome | None):
     finger, thumb = torques
     return {
@@ -208,6 +226,7 @@ def _outcome_columns(name: str, torques: tuple[float, float], o: Outcome | None)
         f"grip_{name}_completed": 0 if o is None else int(o.primitives_completed),
         f"grip_{name}_success": False if o is None else bool(o.success),
         f"grip_{name}_reason": NO_PLAN if o is None else str(o.reason),
+        **failure_values(f"grip_{name}", o),
     }
 
 
@@ -360,15 +379,18 @@ def run_grip_protocol(
     rows_dir = out / ROWS_DIR
     rows_dir.mkdir(parents=True, exist_ok=True)
     settings_doc = _settings_doc(protocol)
+    # The failure modes' onset thresholds (the outcomes' defaults) name each row's failure.
+    failure_doc = dataclasses.asdict(FailureThresholds())
     resolved = write_resolved(
         out / RESOLVED_JSON,
         command=COMMAND,
         results=str(folder),
         protocol=settings_doc,
+        failure_thresholds=failure_doc,
         max_rollouts_per_row=protocol.max_rollouts,
         grip_settings=dict(GRIP_SETTINGS),
     )
-    settings = _digest(settings_doc)
+    settings = _digest({"protocol": settings_doc, "failure_thresholds": failure_doc})
     keys = table[list(ROW_KEY)].itertuples(index=False, name=None)
     solved = column(table, "fully_solved").to_numpy()
     rows: list[dict[str, Any]] = []
