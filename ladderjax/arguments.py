@@ -169,6 +169,23 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-difference", action="store_true", help="omit the difference heatmaps")
     p.add_argument("--annotate", action="store_true", help="write each heatmap cell's value")
     p = sub.add_parser(
+        "explain",
+        help="which constraint blocks one run, and which hardware change relaxes it",
+        description=(
+            "For one (variant, ladder, seed) row of a results table: the blocking constraint's "
+            "margin (or the tightest margins of a planned configuration) at the plan's last "
+            "planned configuration and its derivative per hardware parameter by autodiff "
+            "through the JAX check, next to a central finite difference of the same margin."
+        ),
+    )
+    p.add_argument(
+        "results", type=Path, metavar="RESULTS_DIR", help="sweep folder holding results.parquet"
+    )
+    p.add_argument("--variant", required=True, help="hardware variant name of the row")
+    p.add_argument("--incline", type=float, required=True, help="ladder incline, deg")
+    p.add_argument("--spacing", type=float, required=True, help="rung spacing, m")
+    p.add_argument("--seed", type=int, default=None, help="planner seed (default: the lowest)")
+    p = sub.add_parser(
         "sweep",
         help="plan every (variant, ladder, seed) of a grid into a results table",
         description=(

@@ -6,6 +6,7 @@ Commands:
     plan      Plan one ladder for one hardware variant; write the plan (.npz + .json) and
               optionally a rerun recording.
     report    Heatmaps, failure attribution and summary.md of a results table.
+    explain   One run's blocking constraint and its sensitivities to hardware parameters.
     sweep     Plan every (hardware variant, ladder, seed) of a grid into a results table.
     seeds     Compute a grid's seed sets into the seed cache (ahead of a sweep).
     validate  Roll a plan out in physics and say what happened.
@@ -430,6 +431,30 @@ def _cmd_seeds(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_explain(args: argparse.Namespace) -> int:
+    import jax
+
+    jax.config.update("jax_enable_x64", True)  # the check's LP runs in float64
+    from ladderjax.report import read_results
+    from ladderjax.sensitivity.explain import (
+        explain,
+        find_row,
+        format_explanation,
+        load_case,
+        results_table,
+        row_text,
+    )
+
+    folder = Path(args.results)
+    if not folder.is_dir():
+        raise field_error(ConfigError, "RESULTS_DIR", str(folder), "an existing folder")
+    row = find_row(
+        read_results(results_table(folder)), args.variant, args.incline, args.spacing, args.seed
+    )
+    print(format_explanation(explain(load_case(folder, row)), row_text(row)))
+    return 0
+
+
 COMMANDS = {
     "summary": _cmd_summary,
     "export": _cmd_export,
@@ -437,6 +462,7 @@ COMMANDS = {
     "validate": _cmd_validate,
     "validate-grid": _cmd_validate_grid,
     "report": _cmd_report,
+    "explain": _cmd_explain,
     "sweep": _cmd_sweep,
     "seeds": _cmd_seeds,
 }
