@@ -3,20 +3,23 @@
 On the stored plans' configurations (tests/data): the autodiff derivative of a margin equals a
 central finite difference of the same margin, recomputed by building the variant at theta +- h
 through the normal variant path and running the normal check, to 1e-4 relative: the leg-pitch
-limit and the shin thickness on ``plan_place_hands`` (its last planned configuration), t* and
-the grip-cap slack w.r.t. the finger torque and t* w.r.t. the torso payload on
-``hold_lean_back`` (where the hands must pull, so the grip cap binds). The field tangents of those
-parameters are affine (exact); the margins' values equal the normal check's. ``ladderjax explain``
-on a one-row results folder prints the library's numbers; a missing row or variant is one line.
+limit and the shin thickness on ``plan_place_hands`` (its last planned configuration), the
+grip-cap slack w.r.t. the finger torque and t* and the slack w.r.t. the torso payload on
+``hold_lean_back`` (where the hands must pull), and t* w.r.t. the finger torque there at weaker
+fingers (where the grip cap binds). The field tangents of those parameters are affine (exact);
+the margins' values equal the normal check's. ``ladderjax explain`` on a one-row results folder
+prints the library's numbers; a missing row or variant is one line.
 
 Both plans are of one scene (75 deg / 0.25 m, stock), so one engine (one compile of the check
-and one of its forward derivative) serves the module.
+and one of its forward derivative) serves the module; the weak-finger variant has the same
+structure, so its programs are the same (traced again, compiled once through JAX's cache).
 """
 
 from __future__ import annotations
 
 import re
 import shutil
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -36,6 +39,7 @@ from ladderjax.sensitivity.parameters import DEFAULT_PARAMETERS
 
 DATA = Path(__file__).parent / "data"
 REL_TOL = 1e-4
+WEAK_FINGER_NM = 0.25
 
 
 def _case(engine: SensitivityEngine, name: str) -> Case:
@@ -81,6 +85,16 @@ class Setup:
             MarginSpec("grip_slack", e.gripped_subset(self.hold.stance), "grip slack"),
         ]
         self.hold_out = e.sensitivity(self.hold.stance, self.hold.qpos, self.hold_specs)
+        # Weaker fingers (0.25 N m: a 29 N cap per hand, under the ~32 N the lean-back needs):
+        # there the grip cap binds t*. Same structure: the compiled programs are reused.
+        weak = replace(hands.variant, name="weak_fingers", finger_torque_nm=WEAK_FINGER_NM)
+        self.weak = engine_for(hands.ladder, weak, DEFAULT_PARAMETERS)
+        held = _case(self.weak, "hold_lean_back")
+        specs = [
+            MarginSpec("stability", None, "t*"),
+            MarginSpec("grip_slack", self.weak.gripped_subset(held.stance), "grip slack"),
+        ]
+        self.weak_out = self.weak.sensitivity(held.stance, held.qpos, specs)
 
 
 @pytest.fixture(scope="module")
@@ -166,6 +180,19 @@ def test_stability_by_link_mass_and_grip_slack_by_finger_torque(setup: Setup) ->
     q = grip.derivatives["torso_payload_kg"]
     assert abs(q.finite_difference) > 1e-2
     assert _rel(grip, "torso_payload_kg") < REL_TOL, q
+
+
+def test_stability_by_finger_torque_where_the_grip_binds(setup: Setup) -> None:
+    """With weak fingers the grip cap binds t*: t*'s derivative w.r.t. the finger torque by the
+    dual solution and through the IPM iterates, against the finite difference."""
+    tstar, grip = setup.weak_out
+    d = tstar.derivatives["finger_torque_nm"]
+    assert d.finite_difference > 1e-2  # stronger fingers, larger margin
+    assert _rel(tstar, "finger_torque_nm") < REL_TOL, d
+    assert d.ipm is not None and abs(d.ipm - d.finite_difference) < REL_TOL * d.finite_difference
+    g = grip.derivatives["finger_torque_nm"]
+    assert abs(g.finite_difference) > 0.1
+    assert _rel(grip, "finger_torque_nm") < REL_TOL, g
 
 
 def _row(case: Case, plan_path: str) -> dict[str, object]:
