@@ -1,17 +1,24 @@
 """The sweep runner (``ladderjax sweep``): table, plans, resolved config, kill + resume, errors.
 
 What is tested here, on 2 ladders x 2 variants x 2 seeds with tiny planner settings (4 samples,
-mount only, one attempt, a time limit that does not bind, so rows are deterministic):
+mount only, one attempt, a time limit that does not bind, so rows are deterministic). The
+session's reference sweep (``tests/conftest.py``: planned for real once, 4 problems per chunk,
+as ``ladderjax sweep`` runs it) is the uninterrupted sweep; continuous batching plans for real
+on its grid planner; the tests of the driver's mechanics (kill and resume, out of memory,
+validation of a resumed chunk) plan with its saved plans (``sweep_inputs.StoredPlans``) and
+count what they plan:
 
 - the table passes ``validate_results`` (parquet and CSV alike), has one row per (variant,
   ladder, seed), each row's plan loads with ``load_plan``, agrees with it and re-checks
   feasible configuration by configuration, the resolved
   config beside it records seeds and settings, and ``ladderjax report`` reads the folder;
 - a sweep of seed 0 (its 4 problems) run as a subprocess with one problem per chunk, killed
-  with SIGKILL after its first chunk, then resumed with 4 problems per chunk, ends with the
-  uninterrupted run's rows of seed 0 (planned 4 problems per chunk) row for row, timing aside:
-  committed chunks are not redone, no row is lost or duplicated, and a half-written temporary
-  file of the killed run is not taken for results;
+  with SIGKILL in the middle of its second chunk, then resumed with 4 problems per chunk,
+  plans exactly the 3 problems left and ends with the uninterrupted run's rows of seed 0 row
+  for row, timing aside: committed chunks are not redone, no row is lost or duplicated, and a
+  half-written temporary file of the killed run is not taken for results;
+- continuous batching (``--window 3``, one problem per chunk) gives the lockstep table and
+  plans;
 - an out-of-memory error halves the chunk until it fits (a planner stub that raises XLA's
   ``RESOURCE_EXHAUSTED``);
 - bad inputs (missing file, unknown variant key or name, empty grid, incline 120 deg, spacing
@@ -22,7 +29,8 @@ mount only, one attempt, a time limit that does not bind, so rows are determinis
   alone (the oracle), never more primitives completed than planned, and ``not validated`` for
   a plan with nothing planned; its planning columns are the small sweep's; resuming with
   another ``--validate`` or physics backend fails naming the field, and the report of the
-  folder draws the physics heatmap.
+  folder draws the physics heatmap; a validated sweep that lost a chunk resumes by planning
+  and validating exactly that chunk, to the uninterrupted table.
 """
 
 from __future__ import annotations
@@ -35,36 +43,34 @@ import shutil
 import signal
 import subprocess
 import sys
-import time
-from collections.abc import Sequence
 from pathlib import Path
 
-import jax
 import numpy as np
 import pandas as pd
 import pytest
 import sweep_inputs
-from sweep_inputs import GRID_YAML, TIMING_COLUMNS, TINY_SETTINGS, write_inputs
+from sweep_inputs import GRID_YAML, TIMING_COLUMNS, TINY_SETTINGS
 
 from ladderjax.cli import main
 from ladderjax.physics import validate_plan
-from ladderjax.planner.plan import Plan, PrimitiveStatus
+from ladderjax.planner.plan import PrimitiveStatus
 from ladderjax.planner.plan_file import load_plan
 from ladderjax.report.results_file import read_results
 from ladderjax.report.table import NO_PLAN, PHYSICS_COLUMNS
 from ladderjax.sweep import (
+    Execution,
+    GridPlanner,
     OutOfMemoryError,
     ProgressBar,
     SweepPhysics,
-    SweepProblem,
     SweepProgress,
+    launch_sweep,
     load_sweep,
     run_sweep,
     split_chunks,
     sweep_problems,
     validate_chunk,
 )
-from ladderjax.sweep.store import plan_relpath
 
 ROOT = Path(__file__).resolve().parents[1]
 TINY = (*sweep_inputs.TINY, "--batch", "16", "--seeds", "2")
@@ -76,16 +82,15 @@ def sweep_args(inputs: Path, out: Path, *extra: str) -> list[str]:
 
 
 @pytest.fixture(scope="module")
-def inputs(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    return write_inputs(tmp_path_factory.mktemp("inputs"))
+def inputs(tiny_inputs: Path) -> Path:
+    return tiny_inputs
 
 
 @pytest.fixture(scope="module")
-def small_sweep(inputs: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """An uninterrupted sweep, 4 problems per chunk (the planner compiles here, once)."""
-    out = tmp_path_factory.mktemp("sweep") / "out"
-    assert main(sweep_args(inputs, out, "--chunk", "4")) == 0
-    return out
+def small_sweep(reference_sweep: Path) -> Path:
+    """The session's reference sweep (``tests/conftest.py``): uninterrupted, 4 problems per
+    chunk, planned for real (the planner compiles there, once)."""
+    return reference_sweep
 
 
 def files_of(folder: Path) -> dict[str, bytes]:
@@ -179,46 +184,52 @@ def test_sweep_rows_plans_recheck_feasible(small_sweep: Path) -> None:
     assert n_checked >= len(table)  # at least the start configuration of every plan
 
 
-def _wait_for_first_chunk(proc: subprocess.Popen[bytes], chunks: Path, timeout_s: float) -> None:
-    t_end = time.monotonic() + timeout_s
-    while time.monotonic() < t_end and proc.poll() is None:
-        if chunks.is_dir() and any(p.name.startswith("chunk-") for p in chunks.iterdir()):
-            return
-        time.sleep(0.02)
-    raise AssertionError(f"no chunk within {timeout_s} s (exit status {proc.poll()})")
+# A sweep of seed 0, one problem per chunk, planned by the reference's saved plans; the stub
+# kills its process (SIGKILL) while it plans problem 1, after problem 0's chunk is committed.
+KILLED_SWEEP = r"""
+import sys
+from pathlib import Path
+
+sys.path.insert(0, sys.argv[1])  # tests/, for sweep_inputs
+import sweep_inputs
+from ladderjax.sweep import run_sweep
+
+inputs, reference, out, log = map(Path, sys.argv[2:6])
+spec = sweep_inputs.tiny_spec(inputs, seeds=(0,))
+run_sweep(spec, out, chunk_size=1, planner=sweep_inputs.StoredPlans(reference, spec, log, kill=1))
+"""
 
 
-@pytest.mark.slow
 def test_killed_sweep_resumes_to_the_uninterrupted_table(
     small_sweep: Path, inputs: Path, tmp_path: Path
 ) -> None:
-    out = tmp_path / "killed"
-    # Seed 0 only (4 problems, the same grid and compiled programs as the small sweep's): one
-    # chunk planned before the kill, the other 3 problems planned by the resume in one chunk.
-    args = sweep_args(inputs, out, "--seeds", "1", "--chunk", "1")
-    cmd = [sys.executable, "-m", "ladderjax.cli", *args, "--device", "cpu"]
-    n_rows = N_ROWS // 2
-    log = tmp_path / "first.log"
-    with log.open("wb") as err:
-        proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=err)
-        try:
-            _wait_for_first_chunk(proc, out / "chunks", timeout_s=400.0)
-            proc.send_signal(signal.SIGKILL)
-        finally:
-            proc.kill()
-            proc.wait()
-    assert proc.returncode == -signal.SIGKILL, log.read_text()
+    """Seed 0 only (4 problems): a sweep process killed with SIGKILL in the middle of its
+    second chunk (one problem per chunk), then resumed with 4 problems per chunk: the resume
+    plans exactly the 3 problems with no committed row, in one chunk, keeps the committed
+    chunk, ignores a half-written temporary file, and ends with the uninterrupted sweep's rows
+    of seed 0 (planning stubbed by its saved plans: the mechanics are under test here)."""
+    out, log = tmp_path / "killed", tmp_path / "log"
+    log.mkdir()
+    cmd = [sys.executable, "-c", KILLED_SWEEP, str(ROOT / "tests"), str(inputs), str(small_sweep)]
+    done = subprocess.run([*cmd, str(out), str(log)], capture_output=True, text=True, timeout=300)
+    assert done.returncode == -signal.SIGKILL, done.stderr[-3000:]
+    assert (log / "killed").is_file()
     assert not (out / "results.parquet").exists()
     before = {k: v for k, v in files_of(out).items() if k.startswith("chunks/")}
-    assert 1 <= len(before) < n_rows
+    assert list(before) == ["chunks/chunk-00000.parquet"]  # problem 0's chunk, committed
+    n_rows = N_ROWS // 2
     # What a kill in the middle of a write leaves: a temporary file, never read as results.
     torn = out / "chunks" / ".chunk-00099.parquet.tmp1"
     torn.write_bytes(b"PAR1 half a file")
 
-    resume = [*cmd, "--resume", "--chunk", "4"]  # the chunk size is no input: it may change
-    done = subprocess.run(resume, capture_output=True, text=True, timeout=500)
-    assert done.returncode == 0, done.stderr
-    assert f"{len(before)} resumed" in done.stdout
+    spec = sweep_inputs.tiny_spec(inputs, seeds=(0,))
+    stub = sweep_inputs.StoredPlans(small_sweep, spec)
+    seen: list[SweepProgress] = []
+    # The chunk size is no input: it may change.
+    result = run_sweep(spec, out, chunk_size=4, resume=True, planner=stub, progress=seen.append)
+    assert stub.calls == [[1, 2, 3]]  # the problems with no committed row, once each
+    assert (result.n_resumed, result.n_planned, result.n_rows) == (1, 3, n_rows)
+    assert seen[0].last.startswith("1 done before")
     after = files_of(out)
     assert all(after[k] == v for k, v in before.items())  # committed chunks not redone
     assert not torn.exists()
@@ -236,14 +247,17 @@ def test_killed_sweep_resumes_to_the_uninterrupted_table(
 
 
 def test_continuous_batching_gives_the_lockstep_table(
-    small_sweep: Path, inputs: Path, tmp_path: Path
+    small_sweep: Path, inputs: Path, reference_planner: GridPlanner, tmp_path: Path
 ) -> None:
-    """``--window 3`` with one problem per chunk (seed 0: 4 problems): three problems share
-    each round of engine evaluations and the fourth joins as one finishes (issue 20's
-    continuous batching); the table and every plan equal the lockstep sweep's (4 problems per
-    chunk, both seeds)."""
+    """``--window 3`` with one problem per chunk (seed 0: 4 problems), planned for real:
+    three problems share each round of engine evaluations and the fourth joins as one
+    finishes (issue 20's continuous batching); the table and every plan equal the lockstep
+    sweep's (4 problems per chunk, both seeds). On the reference's grid planner (one engine
+    for the session), through the command's library call."""
     out = tmp_path / "continuous"
-    assert main(sweep_args(inputs, out, "--seeds", "1", "--chunk", "1", "--window", "3")) == 0
+    spec = sweep_inputs.tiny_spec(inputs, seeds=(0,))
+    execution = Execution(chunk=1, window=3, batch=sweep_inputs.REFERENCE_BATCH)
+    launch_sweep(spec, out, execution, planner=reference_planner)
     got = read_results(out / "results.parquet")
     reference = read_results(small_sweep / "results.parquet")
     reference = reference.query("seed == 0").reset_index(drop=True)
@@ -259,45 +273,21 @@ def test_continuous_batching_gives_the_lockstep_table(
     assert record["execution"]["window"] == 3
 
 
-def _stub_planner(small_sweep: Path, spec, calls: list[int], oom_above: int):
-    """A planner returning the small sweep's saved plans; out of memory above ``oom_above``."""
-
-    def plan_chunk(chunk: Sequence[SweepProblem]) -> list[Plan]:
-        calls.append(len(chunk))
-        if len(chunk) > oom_above:
-            raise jax.errors.JaxRuntimeError(
-                "RESOURCE_EXHAUSTED: Out of memory while trying to allocate 123 bytes."
-            )
-        return [
-            load_plan(
-                small_sweep
-                / plan_relpath(
-                    spec.variants[p.variant_index].name,
-                    p.ladder_index,
-                    spec.ladders[p.ladder_index],
-                    p.seed,
-                )
-            )
-            for p in chunk
-        ]
-
-    return plan_chunk
-
-
 def test_out_of_memory_halves_the_chunk(small_sweep: Path, inputs: Path, tmp_path: Path) -> None:
-    spec = load_sweep(inputs / "hw.yaml", inputs / "grid.yaml", None, (0, 1), TINY_SETTINGS)
-    calls: list[int] = []
+    spec = sweep_inputs.tiny_spec(inputs)
+    stub = sweep_inputs.StoredPlans(small_sweep, spec, oom_above=1)
     seen: list[SweepProgress] = []
     (tmp_path / "oom").mkdir()  # an empty folder is as good as a new one
     result = run_sweep(
         spec,
         tmp_path / "oom",
         chunk_size=4,
-        planner=_stub_planner(small_sweep, spec, calls, oom_above=1),
+        planner=stub,
         progress=seen.append,
     )
     # 4 fails, 2 fails, then one problem per chunk for the rest (seed 0 and seed 1).
-    assert calls == [4, 2, *[1] * N_ROWS]
+    assert [len(c) for c in stub.calls] == [4, 2, *[1] * N_ROWS]
+    assert sorted(i for c in stub.calls if len(c) == 1 for i in c) == list(range(N_ROWS))
     assert result.chunk_size == 1 and result.n_planned == N_ROWS
     assert seen[-1].done == seen[-1].total == N_ROWS
     assert any("out of memory" in p.last for p in seen)
@@ -310,7 +300,7 @@ def test_out_of_memory_halves_the_chunk(small_sweep: Path, inputs: Path, tmp_pat
             spec,
             tmp_path / "oom1",
             chunk_size=2,
-            planner=_stub_planner(small_sweep, spec, [], oom_above=0),
+            planner=sweep_inputs.StoredPlans(small_sweep, spec, oom_above=0),
         )
 
 
@@ -495,16 +485,9 @@ def validated_sweep(small_sweep: Path, inputs: Path, tmp_path_factory: pytest.Te
     """The small sweep's problems with physics validation: the runner with ``--validate``'s
     spec, planning stubbed by the small sweep's saved plans (planning is tested above), 4
     problems per chunk and 2 rollout threads (plans of different lengths in one batch)."""
-    spec = load_sweep(
-        inputs / "hw.yaml",
-        inputs / "grid.yaml",
-        None,
-        (0, 1),
-        TINY_SETTINGS,
-        physics=SweepPhysics(),
-    )
+    spec = sweep_inputs.tiny_spec(inputs, physics=SweepPhysics())
     out = tmp_path_factory.mktemp("validated") / "out"
-    planner = _stub_planner(small_sweep, spec, [], oom_above=N_ROWS)
+    planner = sweep_inputs.StoredPlans(small_sweep, spec)
     run_sweep(spec, out, chunk_size=4, planner=planner, physics_threads=2)
     return out
 
@@ -633,20 +616,21 @@ def test_resume_of_a_finished_validated_sweep_from_the_command_line(
     pd.testing.assert_frame_equal(table, read_results(validated_sweep / "results.parquet"))
 
 
-@pytest.mark.slow
-def test_validated_sweep_resumes_a_lost_chunk_from_the_command_line(
-    validated_sweep: Path, inputs: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+def test_validated_sweep_resumes_a_lost_chunk(
+    small_sweep: Path, validated_sweep: Path, inputs: Path, tmp_path: Path
 ) -> None:
-    """``sweep --validate --resume`` plans and validates the chunk a killed sweep had not
-    committed (seed 1): the table equals the uninterrupted one, timing aside."""
+    """A validated sweep resumed after it lost a chunk (seed 1's, as a sweep killed before
+    committing it) plans and validates exactly that chunk's problems: the table equals the
+    uninterrupted one, timing aside (planning stubbed by the reference's saved plans)."""
     out = tmp_path / "resumed"
     shutil.copytree(validated_sweep, out)
     for name in ("results.parquet", "results.csv", "chunks/chunk-00001.parquet"):
         (out / name).unlink()
-    capsys.readouterr()
-    args = sweep_args(inputs, out, "--resume", "--validate", "--physics-threads", "2")
-    assert main([*args, "--chunk", "4", "--device", "cpu"]) == 0
-    assert f"{N_ROWS // 2} planned now, {N_ROWS // 2} resumed" in capsys.readouterr().out
+    spec = sweep_inputs.tiny_spec(inputs, physics=SweepPhysics())
+    stub = sweep_inputs.StoredPlans(small_sweep, spec)
+    result = run_sweep(spec, out, chunk_size=4, resume=True, planner=stub, physics_threads=2)
+    assert stub.calls == [[4, 5, 6, 7]]  # seed 1's problems (the sweep is seed-major)
+    assert (result.n_planned, result.n_resumed) == (N_ROWS // 2, N_ROWS // 2)
     resumed = read_results(out / "results.parquet")
     reference = read_results(validated_sweep / "results.parquet")
     pd.testing.assert_frame_equal(
