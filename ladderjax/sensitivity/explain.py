@@ -262,18 +262,19 @@ def explain(case: Case, parameters: tuple[str, ...] = DEFAULT_PARAMETERS) -> Exp
     )
 
 
-# A margin gain over one design step below this (in the margin's unit) is rounding, not an effect
-# (t*'s derivatives w.r.t. a parameter that does not enter a binding row come out ~1e-13).
+# A margin gain over one design step below this (relative to max(1, |margin|), in the margin's
+# unit) is rounding, not an effect (t*'s derivatives w.r.t. a parameter that does not enter a
+# binding row come out ~1e-13, a grip slack's w.r.t. the joint torques ~1e-8 N).
 GAIN_FLOOR = 1e-9
 
 
 def relaxing_change(ms: MarginSensitivity, name: str) -> tuple[float, float]:
     """``(signed design step that raises the margin, gain of the margin over it)``: the
     direction of the parameter that relaxes it, one design step long (0, 0 if flat: a gain
-    below :data:`GAIN_FLOOR`)."""
+    below :data:`GAIN_FLOOR` x max(1, |margin|))."""
     d = ms.derivatives[name].autodiff
     step = PARAMETERS[name].design_step
-    if abs(d) * step < GAIN_FLOOR:
+    if abs(d) * step < GAIN_FLOOR * max(1.0, abs(ms.value)):
         return 0.0, 0.0
     return float(np.sign(d)) * step, abs(d) * step
 
@@ -339,4 +340,11 @@ def format_explanation(ex: Explanation, row_text: str = "") -> str:
     lines.append("tightest margins:")
     for ms in ex.tightest:
         lines += ["  " + line for line in format_margin(ms)]
+    first = ex.blocking or (ex.tightest[0] if ex.tightest else None)
+    if first is not None:
+        affine = ", ".join(f"{p} {d.affine_error:.1g}" for p, d in first.derivatives.items())
+        lines.append(
+            "field tangents from the variant build at theta +- h; largest relative second "
+            f"difference of the fields the check reads (0 = affine, exact): {affine}"
+        )
     return "\n".join(lines)
