@@ -264,7 +264,12 @@ def friction_generators(
     return n[:, None, :] + mu[:, None, None] * tang
 
 
-class _LP(NamedTuple):
+class EquilibriumLP(NamedTuple):
+    """The max-margin LP of one problem in (μ, s) (:func:`build_lp`): equalities ``A x = b``,
+    inequalities ``G x <= h`` (grip, then torque rows), cost ``c`` and proximal weights ``d``;
+    ``gens`` the friction-pyramid edges, ``mg_n`` the weight (N). Public for the
+    sensitivities (:mod:`ladderjax.sensitivity`), which differentiate its Lagrangian."""
+
     A: jax.Array  # (6, K+1) equality rows in (μ, s)
     b: jax.Array  # (6,)
     G: jax.Array  # (p, K+1)
@@ -281,7 +286,8 @@ def _to_mu_s(rows: jax.Array, alpha: jax.Array, beta: jax.Array) -> tuple[jax.Ar
     return jnp.concatenate([rows, -coef_t[:, None]], axis=-1), beta - coef_t
 
 
-def _build_lp(problem: EquilibriumProblem, n_edges: int) -> _LP:
+def build_lp(problem: EquilibriumProblem, n_edges: int) -> EquilibriumLP:
+    """The LP of ``problem`` with ``n_edges``-edge friction pyramids (:class:`EquilibriumLP`)."""
     p = problem
     grav = p.gravity_m_s2
     g_norm = jnp.linalg.norm(grav)
@@ -337,10 +343,10 @@ def _build_lp(problem: EquilibriumProblem, n_edges: int) -> _LP:
     c_mu = jnp.repeat(1.0 - active, n_edges)
     c = jnp.concatenate([c_mu, jnp.ones(1, A.dtype)])
     d = jnp.concatenate([jnp.full(K, _EPS_REG, A.dtype), jnp.zeros(1, A.dtype)])
-    return _LP(A, b, G, h, c, d, gens, mg)
+    return EquilibriumLP(A, b, G, h, c, d, gens, mg)
 
 
-def _gram(G: jax.Array, K: int, n_g: int, n_a: int) -> Callable[[jax.Array], jax.Array]:
+def gram_operator(G: jax.Array, K: int, n_g: int, n_a: int) -> Callable[[jax.Array], jax.Array]:
     """``w ↦ Gᵀ diag(w) G`` using the torque rows' structure (half the dense cost).
 
     The two rows of joint j differ only in the sign of their λ part (``±B_j``), so their λλ block
@@ -418,7 +424,7 @@ def solve_equilibrium(
         iters = DEFAULT_ITERS if n_edges <= 4 else DEFAULT_ITERS_8_EDGES
     if iters < 1:
         raise field_error(SpecError, "iters", iters, "an int >= 1")
-    lp = _build_lp(problem, n_edges)
+    lp = build_lp(problem, n_edges)
     settings = IPMSettings(iters=iters) if ipm is None else ipm
     n_c = problem.pos_m.shape[0]
     K = n_c * n_edges
@@ -426,7 +432,7 @@ def solve_equilibrium(
         sol: LPSolution = solve_standard_form(lp.A, lp.b, lp.c, lp.d, settings)
     else:
         n_g, n_a = problem.grip_cap_n.shape[0], problem.torque_max_nm.shape[0]
-        gram = _gram(lp.G, K, n_g, n_a)
+        gram = gram_operator(lp.G, K, n_g, n_a)
         sol = solve_inequality_form(lp.A, lp.b, lp.G, lp.h, lp.c, lp.d, settings, gram=gram)
     t = 1.0 - sol.x[K]
     lam = sol.x[:K].reshape(n_c, n_edges) + t

@@ -41,7 +41,7 @@ from mujoco import mjx
 from ladderjax.feasibility.check import CheckContext, intended_pairs, stance_equilibrium
 from ladderjax.feasibility.contact import check_contacts
 from ladderjax.feasibility.distance import box_box_sat
-from ladderjax.feasibility.equilibrium import _build_lp, _gram  # pyright: ignore[reportPrivateUsage]
+from ladderjax.feasibility.equilibrium import build_lp, gram_operator
 from ladderjax.feasibility.holds import LIMBS, MAX_CONTACTS, Stance
 from ladderjax.feasibility.kinematics import kinematics
 from ladderjax.feasibility.limits import check_limits
@@ -97,7 +97,7 @@ def margin_values(ctx: CheckContext, m: mjx.Model, stance: Stance, qpos: jax.Arr
 
     # The LP exactly as solve_equilibrium builds and solves it.
     problem = stance_equilibrium(ctx, m, kin, stance, contact.point_world_m)
-    lp = _build_lp(problem, s.n_edges)
+    lp = build_lp(problem, s.n_edges)
     settings = IPMSettings(iters=s.lp_iters)
     n_c = problem.pos_m.shape[0]
     K = n_c * s.n_edges
@@ -105,7 +105,7 @@ def margin_values(ctx: CheckContext, m: mjx.Model, stance: Stance, qpos: jax.Arr
         sol = solve_standard_form(lp.A, lp.b, lp.c, lp.d, settings)
     else:
         n_g, n_a = problem.grip_cap_n.shape[0], problem.torque_max_nm.shape[0]
-        gram = _gram(lp.G, K, n_g, n_a)
+        gram = gram_operator(lp.G, K, n_g, n_a)
         sol = solve_inequality_form(lp.A, lp.b, lp.G, lp.h, lp.c, lp.d, settings, gram=gram)
     t_ipm = 1.0 - sol.x[K]
 
