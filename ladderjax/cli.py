@@ -432,9 +432,11 @@ def _cmd_seeds(args: argparse.Namespace) -> int:
 
 
 def _cmd_explain(args: argparse.Namespace) -> int:
-    import jax
+    from ladderjax.sweep.launch import configure_jax
 
-    jax.config.update("jax_enable_x64", True)  # the check's LP runs in float64
+    # float64 for the check's LP and the persistent compilation cache (a second explain of the
+    # same scene loads the check and its derivative instead of compiling them for minutes).
+    configure_jax(None)
     from ladderjax.report import read_results
     from ladderjax.sensitivity.explain import (
         explain,
