@@ -110,8 +110,10 @@ def test_stance_jacobian_equals_finite_differences(ik: IKSetup) -> None:
 @pytest.fixture(scope="module")
 def unmountable():
     """Rung spacing far beyond the robot's reach: a 0.5 m spacing at 90 deg puts the mounting
-    rung ~1 m up and rung 0 at 0.5 m, higher than a foot can step."""
-    ladder = LadderSpec(incline_deg=90.0, rung_spacing_m=0.5, n_rungs=6)
+    rung ~1 m up and rung 0 at 0.5 m, higher than a foot can step. The ladder has the default
+    8 rungs, as tests/test_plan_checks.py's: one lane of one model structure at 16 samples per
+    call, so the two share the engine's compiled programs (JAX's persistent cache)."""
+    ladder = LadderSpec(incline_deg=90.0, rung_spacing_m=0.5)
     # A work budget (1 attempt of 8 samples), no wall-clock cutoff: the outcome does not depend
     # on the machine's load (the cutoff itself is tested below with a scripted engine).
     settings = PlannerSettings(n_samples=8, time_limit_s=None, rungs=1, seed=3, max_attempts=1)
