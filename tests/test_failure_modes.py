@@ -98,6 +98,7 @@ def _quiet(**changes: object) -> FailureTrace:
         pitch_back_deg=np.zeros(N),
         away_m=np.zeros(N),
         lower_leg_force_n=np.zeros(N),
+        lower_leg_push_n=np.zeros(N),
         lower_leg_pair=("",) * N,
         other_unplanned_n=np.zeros(N),
         other_unplanned_pair=("",) * N,
@@ -176,31 +177,39 @@ def test_landing_off_target_is_seen_at_the_primitive_end() -> None:
     assert _mode(_with_reach(_quiet(), 1, "left_foot", math.nan))[0] == fm.LANDED_OFF_TARGET
 
 
-def test_lower_leg_pushing_the_robot_away_comes_before_the_miss_it_causes() -> None:
-    force = _ramp(np.zeros(N), 6.0, 50.0)
-    pairs = tuple("Body_LKP_shin0 / ladder_rung0" if f >= 60 else "" for f in range(N))
-    away = _ramp(np.zeros(N), 6.5, TH.reach_m + 0.01)
-    pushed = _with_reach(
-        _quiet(lower_leg_force_n=force, lower_leg_pair=pairs, away_m=away), 1, "left_foot", 0.08
+def test_lower_leg_on_the_ladder_comes_before_the_miss_it_causes() -> None:
+    force = _ramp(np.zeros(N), 6.5, 60.0)  # the knee on a rung (normal force)
+    push = _ramp(np.zeros(N), 6.5, 25.0)  # the part of the ladder's force pushing it away
+    pairs = tuple("Body_LKP_shin0 / ladder_rung2" if f >= 65 else "" for f in range(N))
+    hit = _with_reach(
+        _quiet(lower_leg_force_n=force, lower_leg_push_n=push, lower_leg_pair=pairs),
+        1,
+        "left_foot",
+        0.08,
     )
-    f = first_failure(pushed, TH, LIMITS)
+    f = first_failure(hit, TH, LIMITS)
     assert (f.mode, f.primitive) == (fm.LOWER_LEG_ON_LADDER, "placeLFoot")
-    assert f.time_s == pytest.approx(6.5) and "Body_LKP_shin0 / ladder_rung0" in f.detail
-    # At one record the push comes before the tipping it brings.
-    tipping = pushed._replace(pitch_back_deg=_ramp(np.zeros(N), 6.5, 30.0))
+    assert f.time_s == pytest.approx(6.5)
+    assert f.detail == (
+        "Body_LKP_shin0 / ladder_rung2 hit with 60 N (>= 20 N; +25 N along the ladder's outward "
+        "normal)"
+    )
+    # At one record the hit comes before the tipping it brings.
+    tipping = hit._replace(pitch_back_deg=_ramp(np.zeros(N), 6.5, 30.0))
     assert _mode(tipping) == (fm.LOWER_LEG_ON_LADDER, "placeLFoot", pytest.approx(6.5))
-    # Pressing without the torso pushed away is not it: the miss is the failure.
-    resting = pushed._replace(away_m=np.zeros(N))
-    assert _mode(resting) == (fm.LANDED_OFF_TARGET, "placeLFoot", pytest.approx(10.0))
-    # Under the force threshold it is a touch, not a push.
-    light = pushed._replace(lower_leg_force_n=force * (LIMITS.lower_leg_force_n - 1) / 50.0)
-    assert _mode(light)[0] == fm.LANDED_OFF_TARGET
-    # A push that fails nothing is no failure (the onsets never fail a rollout alone).
-    assert _mode(_with_reach(pushed, 1, "left_foot", 0.0))[0] == fm.COMPLETED
-    # With a finite unplanned-contact limit the push itself fails the primitive.
+    # Under the force threshold it is a touch, not a hit: the miss is the failure.
+    light = hit._replace(lower_leg_force_n=force * (LIMITS.lower_leg_force_n - 1) / 60.0)
+    assert _mode(light) == (fm.LANDED_OFF_TARGET, "placeLFoot", pytest.approx(10.0))
+    # A hit that fails nothing is no failure (the onsets never fail a rollout alone).
+    assert _mode(_with_reach(hit, 1, "left_foot", 0.0))[0] == fm.COMPLETED
+    # A hit in an earlier, completed primitive does not name a later failure.
+    earlier = hit._replace(lower_leg_force_n=_ramp(np.zeros(N), 2.0, 50.0) * (_t() < 4.0))
+    assert _mode(earlier)[0] == fm.LANDED_OFF_TARGET
+    # With a finite unplanned-contact limit the contact itself fails the primitive.
     strict = dataclasses.replace(TH, unplanned_force_n=40.0)
-    f = first_failure(resting, strict, LIMITS)
-    assert (f.mode, f.time_s) == (fm.LOWER_LEG_ON_LADDER, pytest.approx(6.0))
+    f = first_failure(hit, strict, LIMITS)
+    assert (f.mode, f.time_s) == (fm.LOWER_LEG_ON_LADDER, pytest.approx(6.5))
+    assert f.detail.startswith("unplanned contact Body_LKP_shin0 / ladder_rung2 (60 N > 40.0 N)")
 
 
 def test_tipping_back_before_a_hand_slips() -> None:
@@ -308,7 +317,11 @@ def _check_against_trace(f: FailureMode, trace: FailureTrace, th: Thresholds) ->
         assert tipped or (fell and (trace.pitch_back_deg[i] > 0 or trace.away_m[i] > 0))
     elif f.mode == fm.LOWER_LEG_ON_LADDER:
         assert trace.lower_leg_force_n[i] >= LIMITS.lower_leg_force_n
-        assert trace.away_m[i] > th.reach_m
+        assert (
+            i == 0
+            or trace.lower_leg_force_n[i - 1] < LIMITS.lower_leg_force_n
+            or (trace.t_s[i - 1] < win.start_s - 1e-9)
+        )
     elif f.mode in (fm.HAND_SLIPPED, fm.FOOT_SLIPPED):
         limb = "hand" if f.mode == fm.HAND_SLIPPED else "foot"
         assert any(s > th.slip_m for name, s in slips.items() if name.endswith(limb))

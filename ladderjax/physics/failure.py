@@ -26,10 +26,16 @@ A failure often starts before these criteria see it: a shin presses on a rung an
 robot off, and a foot lands off target only at the primitive's end. So, in the failing
 primitive, from its start to the first failure event, two *onsets* count as well:
 
-* :data:`LOWER_LEG_ON_LADDER`: a lower-leg geom (the shin's collision bands, knee cap at the
-  top, and the ankle-pitch housing) presses on a rung or stringer with at least
-  ``FailureThresholds.lower_leg_force_n`` while the torso is more than the hold tolerance
-  ``Thresholds.reach_m`` (0.03 m) off its plan away from the ladder (pushed away);
+* :data:`LOWER_LEG_ON_LADDER`: a lower leg (a shin's collision bands, the knee cap at the top,
+  and the ankle-pitch housing) hits a rung or stringer with a normal force of at least
+  ``FailureThresholds.lower_leg_force_n``: a contact no plan has (the planner keeps the legs
+  off the ladder), and in the failing primitive the failure that follows it (the swing foot
+  off target, the standing foot sliding, the torso tipping) is the robot pushed off its plan.
+  The detail gives the ladder's net force on the lower legs along the ladder plane's outward
+  normal (positive: pushing the robot away). On the default sweep's 78 deg / 0.20 m plans the
+  left knee cap rises into rung 2 from below while the left foot swings onto rung 0: the rung
+  pushes the leg down (90-235 N) and, from the next record on, back away from the ladder
+  (85-165 N), and the foot lands 4-9 cm off its hold;
 * :data:`TIPPED_BACK`: the torso pitched more than ``FailureThresholds.tip_pitch_deg`` backwards
   (away from the ladder) from its plan, or moved more than ``FailureThresholds.tip_away_m`` away
   from the ladder.
@@ -89,8 +95,8 @@ class FailureThresholds:
     """The thresholds of the onsets (our choices; the failure criteria are ``Thresholds``').
 
     Attributes:
-        lower_leg_force_n: A lower leg presses on the ladder with at least this normal force:
-            20 N, about 5% of the stock robot's weight (42 kg, 412 N) and 20 times the
+        lower_leg_force_n: A lower leg hits the ladder with at least this normal force: 20 N,
+            about 5% of the stock robot's weight (42 kg, 412 N) and 20 times the
             ``Thresholds.contact_force_n`` that filters grazing touches (the force at which
             tests/test_physics.py calls a leg band's hit on a rung real).
         tip_pitch_deg: The torso pitched this far backwards from its plan: 10 deg, which moves
@@ -145,7 +151,10 @@ class FailureTrace(NamedTuple):
             positive away from the ladder (toward the side the robot climbs from), m.
         lower_leg_force_n: (F,) the largest normal force of a lower-leg geom on a ladder geom
             (rung or stringer), N (0 where none is over ``Thresholds.contact_force_n``).
-        lower_leg_pair: (F,) that contact's ``"<robot geom> / <ladder geom>"`` ('' if none).
+        lower_leg_push_n: (F,) the net force of the ladder's contacts on the lower legs along
+            the ladder plane's outward normal (positive: pushing the robot away), N.
+        lower_leg_pair: (F,) the largest contact's ``"<robot geom> / <ladder geom>"`` ('' if
+            none).
         other_unplanned_n: (F,) the largest normal force of any other unplanned contact, N.
         other_unplanned_pair: (F,) its pair ('' if none).
         windows: The primitives' windows, in time order.
@@ -160,6 +169,7 @@ class FailureTrace(NamedTuple):
     pitch_back_deg: np.ndarray
     away_m: np.ndarray
     lower_leg_force_n: np.ndarray
+    lower_leg_push_n: np.ndarray
     lower_leg_pair: tuple[str, ...]
     other_unplanned_n: np.ndarray
     other_unplanned_pair: tuple[str, ...]
@@ -289,9 +299,7 @@ def _failure_events(trace: FailureTrace, th: Thresholds) -> list[_Event]:
     return events
 
 
-def _onsets(
-    trace: FailureTrace, th: Thresholds, limits: FailureThresholds, failure: _Event
-) -> list[_Event]:
+def _onsets(trace: FailureTrace, limits: FailureThresholds, failure: _Event) -> list[_Event]:
     """The lower-leg and tipping onsets in the failing window, up to the failure."""
     t = np.asarray(trace.t_s, dtype=float)
     if failure.window is not None:
@@ -305,13 +313,13 @@ def _onsets(
     away = np.asarray(trace.away_m, dtype=float)
     pitch = np.asarray(trace.pitch_back_deg, dtype=float)
     out = []
-    leg = span & (np.asarray(trace.lower_leg_force_n) >= limits.lower_leg_force_n)
-    i = _first(leg & (away > th.reach_m))
+    force = np.asarray(trace.lower_leg_force_n, dtype=float)
+    i = _first(span & (force >= limits.lower_leg_force_n))
     if i is not None:
         detail = (
-            f"{trace.lower_leg_pair[i]} pressed {trace.lower_leg_force_n[i]:.0f} N "
-            f"(>= {limits.lower_leg_force_n:g} N) with the torso {away[i]:.3f} m away from the "
-            f"ladder (> {th.reach_m} m)"
+            f"{trace.lower_leg_pair[i]} hit with {force[i]:.0f} N (>= "
+            f"{limits.lower_leg_force_n:g} N; {trace.lower_leg_push_n[i]:+.0f} N along the "
+            "ladder's outward normal)"
         )
         out.append(_event(trace, float(t[i]), LOWER_LEG_ON_LADDER, detail, failure.window))
     i = _first(span & ((pitch > limits.tip_pitch_deg) | (away > limits.tip_away_m)))
@@ -343,7 +351,7 @@ def first_failure(
         return FailureMode(COMPLETED)
     failure = min(events, key=lambda e: (e.time_s, e.rank))
     if math.isfinite(failure.time_s):
-        events += _onsets(trace, thresholds, limits, failure)
+        events += _onsets(trace, limits, failure)
     first = min(events, key=lambda e: (e.time_s, e.rank))
     win = trace.windows[first.window] if first.window is not None else None
     return FailureMode(

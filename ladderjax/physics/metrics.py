@@ -15,8 +15,9 @@ The same records give the :class:`.failure.FailureTrace` (:func:`failure_trace`)
 :func:`.failure.first_failure` names the first failure (``Outcome.failure``): besides the
 outcome's own measures, the torso's pitch and displacement from its plan relative to the ladder
 (the ladder plane's normal, toward the robot's side) and the lower legs' contacts with the
-ladder (a lower leg is the subtree of the knee-pitch body without the foot: the shin's bands and
-the ankle-pitch housing; the ladder is its body's rungs and stringers).
+ladder and the net force the ladder puts on them along that normal (a lower leg is the subtree
+of the knee-pitch body without the foot: the shin's bands and the ankle-pitch housing; the
+ladder is its body's rungs and stringers).
 """
 
 from __future__ import annotations
@@ -99,6 +100,7 @@ class _Frames:
     unplanned: list[list[tuple[int, int, float]]]  # per record: (robot geom, world geom, N)
     pitch_back_deg: np.ndarray  # (F,) torso pitch from plan, + away from the ladder
     away_m: np.ndarray  # (F,) torso displacement from plan along the ladder's outward normal
+    leg_push_n: np.ndarray  # (F,) net ladder force on the lower legs along that normal
 
 
 def _planned_root(schedule: Schedule, root_adr: int, t_s: np.ndarray) -> np.ndarray:
@@ -137,6 +139,23 @@ def _pitch_deg(up: np.ndarray, away: np.ndarray) -> float:
     return float(np.degrees(np.arctan2(up @ h, up[2])))
 
 
+def _lower_legs_and_ladder(model: mujoco.MjModel) -> tuple[np.ndarray, np.ndarray]:
+    """(nbody,) bool: the lower legs' bodies (knee-pitch subtrees without the feet), and the
+    ladder's (none in a model without one)."""
+    limb_of = limb_bodies(model)
+    leg = np.zeros(model.nbody, dtype=bool)
+    for side in SIDES:
+        leg[sorted(subtree_bodies(model, model.body(SHIN_BODY[side]).id))] = True
+    leg &= limb_of < 0
+    ladder = np.zeros(model.nbody, dtype=bool)
+    try:
+        root = model.body(ladder_names(0).body).id
+    except KeyError:
+        return leg, ladder
+    ladder[sorted(subtree_bodies(model, root))] = True
+    return leg, ladder
+
+
 def _replay(
     model: mujoco.MjModel, plan: Plan, schedule: Schedule, traj: Trajectory, th: Thresholds
 ) -> _Frames:
@@ -163,6 +182,8 @@ def _replay(
     normal = _away_normal(plan)
     pitch_back = np.full(n, np.nan)
     away = np.full(n, np.nan)
+    leg_push = np.zeros(n)
+    leg, ladder = _lower_legs_and_ladder(model)
     wrench = np.zeros(6)
     for f in range(n):
         if not finite[f]:
@@ -199,7 +220,10 @@ def _replay(
             # Force on the robot, world frame (the contact frame's rows are its axes; its normal
             # points from geom 1 to geom 2).
             sign = 1.0 if rg == g2 else -1.0
-            net[limb if limb >= 0 else len(LIMBS)] += sign * con.frame.reshape(3, 3).T @ wrench[:3]
+            on_robot = sign * con.frame.reshape(3, 3).T @ wrench[:3]
+            net[limb if limb >= 0 else len(LIMBS)] += on_robot
+            if leg[model.geom_bodyid[rg]] and ladder[model.geom_bodyid[wg]]:
+                leg_push[f] += float(on_robot @ normal)
             if fn < th.contact_force_n:
                 continue
             if intended is None:
@@ -207,7 +231,9 @@ def _replay(
             if limb < 0 or (limb, wg) not in intended:
                 unplanned[f].append((rg, wg, fn))
         force[f] = np.linalg.norm(net, axis=1)
-    return _Frames(finite, ctrl_ok, points, drop, tilt, force, torque, unplanned, pitch_back, away)
+    return _Frames(
+        finite, ctrl_ok, points, drop, tilt, force, torque, unplanned, pitch_back, away, leg_push
+    )
 
 
 def _merge_unplanned(
@@ -331,23 +357,6 @@ def _primitive(
     )
 
 
-def _lower_legs_and_ladder(model: mujoco.MjModel) -> tuple[np.ndarray, np.ndarray]:
-    """(nbody,) bool: the lower legs' bodies (knee-pitch subtrees without the feet), and the
-    ladder's (none in a model without one)."""
-    limb_of = limb_bodies(model)
-    leg = np.zeros(model.nbody, dtype=bool)
-    for side in SIDES:
-        leg[sorted(subtree_bodies(model, model.body(SHIN_BODY[side]).id))] = True
-    leg &= limb_of < 0
-    ladder = np.zeros(model.nbody, dtype=bool)
-    try:
-        root = model.body(ladder_names(0).body).id
-    except KeyError:
-        return leg, ladder
-    ladder[sorted(subtree_bodies(model, root))] = True
-    return leg, ladder
-
-
 def _trace(
     model: mujoco.MjModel, plan: Plan, schedule: Schedule, traj: Trajectory, frames: _Frames
 ) -> FailureTrace:
@@ -387,6 +396,7 @@ def _trace(
         pitch_back_deg=frames.pitch_back_deg,
         away_m=frames.away_m,
         lower_leg_force_n=leg_n,
+        lower_leg_push_n=frames.leg_push_n,
         lower_leg_pair=tuple(leg_pair),
         other_unplanned_n=other_n,
         other_unplanned_pair=tuple(other_pair),

@@ -23,13 +23,13 @@ from ladderjax.report.table import (
 MODE_COUNTS: tuple[str, ...] = (*FAILURE_MODES, FAILURE_UNKNOWN)
 FAILURE_NOTE = (
     "First failure mode of each rollout, the first in time (ladderjax/physics/failure.py): "
-    "`lower_leg_on_ladder` a shin or knee pressed on a rung or stringer (>= 20 N) with the torso "
-    "pushed over the 0.03 m hold tolerance away from the ladder; `landed_off_target` a moving "
-    "hand or foot ended its primitive, under load, over 0.03 m off its hold; `foot_slipped` / "
-    "`hand_slipped` a holding limb's contact moved over 0.03 m; `tipped_back` the torso pitched "
-    "over 10 deg back or moved over 0.10 m away from the ladder, or the robot fell backwards; "
-    "`unstable` a non-finite or too fast state; `other` the rest; `unknown` a table written "
-    "before the column. Runs not rolled out are not counted."
+    "`lower_leg_on_ladder` a shin or knee hit a rung or stringer (>= 20 N) in the failing "
+    "primitive before its failure; `landed_off_target` a moving hand or foot ended its "
+    "primitive, under load, over 0.03 m off its hold; `foot_slipped` / `hand_slipped` a holding "
+    "limb's contact moved over 0.03 m; `tipped_back` the torso pitched over 10 deg back or moved "
+    "over 0.10 m away from the ladder, or the robot fell backwards; `unstable` a non-finite or "
+    "too fast state; `other` the rest; `unknown` a table written before the column. Runs not "
+    "rolled out are not counted."
 )
 
 
