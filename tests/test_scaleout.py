@@ -2,7 +2,10 @@
 
 What is tested here, on 2 ladders x 2 variants x 1 seed with the tiny inputs of
 ``tests/sweep_inputs.py`` (4 samples, mount only, one attempt, a time limit that does not bind,
-so rows are deterministic); the reference is the local backend on one device:
+so rows are deterministic); the reference is the session's reference sweep (the local backend
+on one device, ``tests/conftest.py``), its rows of seed 0. The sharded sweep and the Ray sweep
+from the command line plan for real; the fault tests and the worker processes' sweep plan with
+the reference's saved plans (``sweep_inputs.StoredPlans``: their mechanics are under test):
 
 - with ``XLA_FLAGS=--xla_force_host_platform_device_count=4`` (a subprocess), ``--devices all``
   shards the planner's engine over several host devices (3 on a 2-core machine: one intra-op
@@ -10,44 +13,42 @@ so rows are deterministic); the reference is the local backend on one device:
   them, and the table equals the reference row for row (timing aside), every plan
   configuration for configuration, bit for bit; MJX rollouts sharded over them (5 lanes on 3
   devices) give the unsharded trajectories to 1e-9 relative and the same outcomes;
-- a local Ray cluster (``ray.init(num_cpus=2)``) runs the sweep from the command line
-  (``--backend ray``, two tasks of two problems): the same table, progress through the same
-  bar;
+- a local Ray cluster (``ray.init(num_cpus=1)``: one worker process, which builds the grid's
+  setup once) runs the sweep from the command line (``--backend ray``, one task of the 4
+  problems, planned for real): the same table, progress through the same bar;
 - a Ray worker killed (SIGKILL) in the middle of a chunk: Ray reruns the chunk, the final table
   equals the reference with no row lost or duplicated; a rerun of a chunk whose rows a dead
   attempt had committed plans and commits nothing;
-- local worker processes (``--workers 2``, one problem per chunk): the same table, plans and
-  progress bar; a worker process killed (SIGKILL) in the middle of a sweep stops it with one
-  error naming ``--resume``, and the resume ends with the reference table, no row lost or
-  duplicated;
+- local worker processes (``--workers 2``, one problem per chunk, through the command's library
+  call): the same table, plans and progress bar, every problem planned once; a worker
+  process killed (SIGKILL) in the middle of a sweep stops it with one error naming
+  ``--resume``, and the resume ends with the reference table, no row lost or duplicated;
 - bad ``--devices`` / Ray flags are one-line errors, and so is ``--backend ray`` without Ray.
 """
 
 from __future__ import annotations
 
+import io
 import json
 import os
-import signal
 import subprocess
 import sys
-from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
 import sweep_inputs
-from sweep_inputs import TIMING_COLUMNS, TINY_SETTINGS, write_inputs
+from sweep_inputs import TIMING_COLUMNS
 
 from ladderjax.cli import main
-from ladderjax.planner.plan import Plan
 from ladderjax.planner.plan_file import load_plan
 from ladderjax.report.results_file import read_results
-from ladderjax.sweep import Execution, SweepProblem, drive, load_sweep
+from ladderjax.sweep import Execution, ProgressBar, SweepProblem, drive, launch_sweep
 from ladderjax.sweep.devices import cpu_device_limit
 from ladderjax.sweep.processes import ProcessExecutor, WorkerDied
 from ladderjax.sweep.ray_backend import run_sweep_ray
-from ladderjax.sweep.store import chunk_path, committed_rows, plan_relpath
+from ladderjax.sweep.store import chunk_path, committed_rows
 from ladderjax.sweep.worker import ChunkJob, run_chunk
 
 TINY = (*sweep_inputs.TINY, "--batch", "16", "--seeds", "1", "--device", "cpu")
@@ -64,19 +65,30 @@ def untimed(table: pd.DataFrame) -> pd.DataFrame:
 
 
 @pytest.fixture(scope="module")
-def inputs(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    return write_inputs(tmp_path_factory.mktemp("inputs"))
+def inputs(tiny_inputs: Path) -> Path:
+    return tiny_inputs
 
 
 @pytest.fixture(scope="module")
-def reference(inputs: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """The local backend on one device, 2 problems per chunk (the planner compiles here)."""
-    out = tmp_path_factory.mktemp("reference") / "out"
-    assert main(sweep_args(inputs, out, "--chunk", "2", "--devices", "1")) == 0
-    return out
+def reference(reference_sweep: Path) -> Path:
+    """The session's reference sweep (local backend, one device, 4 problems per chunk; the
+    planner compiles there, once); this module's sweeps are its seed 0."""
+    return reference_sweep
 
 
-def execution(folder: Path) -> dict:
+def reference_table(reference: Path) -> pd.DataFrame:
+    """The reference's rows of seed 0 (this module's sweeps), in table order."""
+    table = read_results(reference / "results.parquet")
+    table = table.query("seed == 0").reset_index(drop=True)
+    assert len(table) == N_ROWS
+    return table
+
+
+def seed0_spec(inputs: Path):
+    return sweep_inputs.tiny_spec(inputs, seeds=(0,))
+
+
+def execution_of(folder: Path) -> dict:
     return json.loads((folder / "resolved_config.json").read_text())["config"]["execution"]
 
 
@@ -93,8 +105,7 @@ def assert_same_sweep(folder: Path, reference: Path, chunk: int) -> None:
     """The reference's table (timing aside) and plans, committed in keyed chunks of ``chunk``
     problems (those of a Ray task or a worker process)."""
     pd.testing.assert_frame_equal(
-        untimed(read_results(folder / "results.parquet")),
-        untimed(read_results(reference / "results.parquet")),
+        untimed(read_results(folder / "results.parquet")), untimed(reference_table(reference))
     )
     assert_same_plans(folder, reference)
     assert sorted(p.name for p in (folder / "chunks").iterdir()) == [
@@ -118,15 +129,15 @@ def test_sharded_sweep_equals_the_unsharded_one(
     reference: Path, inputs: Path, tmp_path: Path
 ) -> None:
     out = tmp_path / "sharded"
-    cmd = [sys.executable, "-m", "ladderjax.cli", *sweep_args(inputs, out, "--chunk", "2")]
+    # One chunk of the 4 problems (planned in lockstep, sharing the engine's calls).
+    cmd = [sys.executable, "-m", "ladderjax.cli", *sweep_args(inputs, out, "--chunk", "4")]
     done = subprocess.run(cmd, env=_forced_env(), capture_output=True, text=True, timeout=900)
     assert done.returncode == 0, done.stderr[-3000:]
-    n_devices = execution(out)["devices"]
+    n_devices = execution_of(out)["devices"]
     assert n_devices == min(FORCED_DEVICES, cpu_device_limit(FORCED_DEVICES)) >= 2
     assert 16 % n_devices != 0 or n_devices == 4  # with 3 devices the batch is padded to 18
     pd.testing.assert_frame_equal(
-        untimed(read_results(out / "results.parquet")),
-        untimed(read_results(reference / "results.parquet")),
+        untimed(read_results(out / "results.parquet")), untimed(reference_table(reference))
     )
     assert_same_plans(out, reference)
 
@@ -247,9 +258,12 @@ def ray_cluster():
     """A local Ray cluster of 2 CPUs for the module (workers inherit this environment)."""
     import ray
 
-    # The kill test's planner stub lives in this module, which the workers cannot import.
-    ray.cloudpickle.register_pickle_by_value(sys.modules[__name__])
-    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    # The fault tests' planner stub lives in tests/sweep_inputs.py, which the workers cannot
+    # import: it travels by value.
+    ray.cloudpickle.register_pickle_by_value(sweep_inputs)
+    # One CPU: the tasks run one after another in one worker process, which builds the grid's
+    # setup and loads the compiled planner once (a task whose worker died runs in a new one).
+    ray.init(num_cpus=1, include_dashboard=False, log_to_driver=False)
     yield ray
     ray.shutdown()
 
@@ -258,98 +272,86 @@ def ray_cluster():
 def test_ray_sweep_from_the_command_line_equals_the_local_one(
     ray_cluster, reference: Path, inputs: Path, tmp_path: Path, capsys
 ) -> None:
+    """Planned for real in a Ray worker: one task of the 4 problems (a task plans its chunk's
+    problems in lockstep, sharing the engine's calls; several tasks, their reruns and commits
+    are tested below with the stub)."""
     out = tmp_path / "ray"
     capsys.readouterr()
-    assert main(sweep_args(inputs, out, "--backend", "ray", "--chunk", "2")) == 0
+    assert main(sweep_args(inputs, out, "--backend", "ray", "--chunk", str(N_ROWS))) == 0
     printed = capsys.readouterr()
-    assert_same_sweep(out, reference, chunk=2)
-    assert execution(out)["backend"] == "ray"
+    assert_same_sweep(out, reference, chunk=N_ROWS)
+    assert execution_of(out)["backend"] == "ray"
     # The same progress bar as a local sweep: a line at the start and one per task.
     lines = [line for line in printed.err.splitlines() if " problems " in line]
-    assert len(lines) == 1 + N_ROWS // 2 and f"{N_ROWS}/{N_ROWS} problems" in lines[-1]
+    assert len(lines) == 2 and f"{N_ROWS}/{N_ROWS} problems" in lines[-1]
     assert "pid" in lines[-1] and f"{N_ROWS} rows ({N_ROWS} planned now" in printed.out
-
-
-class KillOnce:
-    """A planner stub: the reference's saved plans, but the worker planning problem ``victim``
-    kills itself (SIGKILL) in the middle of that chunk, once; every call is logged."""
-
-    def __init__(self, reference: Path, spec, victim: int, folder: Path) -> None:
-        self.reference, self.spec, self.victim, self.folder = reference, spec, victim, folder
-
-    def __call__(self, chunk: Sequence[SweepProblem]) -> list[Plan]:
-        with (self.folder / "calls.txt").open("a") as f:
-            f.write(f"{chunk[0].index} {os.getpid()}\n")
-        plans = []
-        for p in chunk:
-            variant = self.spec.variants[p.variant_index].name
-            ladder = self.spec.ladders[p.ladder_index]
-            rel = plan_relpath(variant, p.ladder_index, ladder, p.seed)
-            plans.append(load_plan(self.reference / rel))
-            marker = self.folder / "killed"
-            if p.index == self.victim and not marker.exists():
-                marker.write_text(str(os.getpid()))
-                os.kill(os.getpid(), signal.SIGKILL)
-        return plans
 
 
 @pytest.mark.slow
 def test_killed_ray_worker_reruns_its_chunk_with_no_row_lost_or_duplicated(
     ray_cluster, reference: Path, inputs: Path, tmp_path: Path
 ) -> None:
-    spec = load_sweep(inputs / "hw.yaml", inputs / "grid.yaml", None, (0,), TINY_SETTINGS)
+    spec = seed0_spec(inputs)
     hooks = tmp_path / "hooks"
     hooks.mkdir()
-    victim = 3  # the second problem of the chunk [2, 3]: killed in the middle of the chunk
+    # The chunk [2, 3]'s worker is killed once, after it planned the chunk, before it commits.
+    stub = sweep_inputs.StoredPlans(reference, spec, hooks, kill=3)
     out = tmp_path / "killed"
-    result = run_sweep_ray(
-        spec, out, chunk_size=2, planner=KillOnce(reference, spec, victim, hooks), devices=1
-    )
-    calls = [line.split() for line in (hooks / "calls.txt").read_text().splitlines()]
-    killed_pid = (hooks / "killed").read_text()
-    victim_calls = [pid for first, pid in calls if int(first) == 2]
+    result = run_sweep_ray(spec, out, chunk_size=2, planner=stub, devices=1)
+    calls = stub.logged()
+    killed_pid = int((hooks / "killed").read_text())
+    victim_calls = [pid for indexes, pid in calls if indexes == [2, 3]]
     assert len(victim_calls) == 2 and victim_calls[0] == killed_pid != victim_calls[1]
+    assert sorted(tuple(indexes) for indexes, _ in calls) == [(0, 1), (2, 3), (2, 3)]
     assert result.n_rows == result.n_planned == N_ROWS
     rows = committed_rows(out)
     assert rows is not None and len(rows) == N_ROWS  # no row twice, none lost
-    pd.testing.assert_frame_equal(
-        read_results(result.results_parquet), read_results(reference / "results.parquet")
-    )
+    pd.testing.assert_frame_equal(read_results(result.results_parquet), reference_table(reference))
     # A rerun of a chunk whose rows a dead attempt had committed plans and commits nothing.
     before = sorted(p.name for p in (out / "chunks").iterdir())
     chunk = (SweepProblem(2, 0, 1, 0), SweepProblem(3, 0, 1, 1))
     assert chunk_path(out, 2).is_file()
-    job = ChunkJob(str(out), chunk, 16, 1, 1, {}, KillOnce(reference, spec, -1, hooks))
-    done = run_chunk(spec, job)
-    assert (done.files, done.n_planned) == ((), 0)
+    again = sweep_inputs.StoredPlans(reference, spec)
+    done = run_chunk(spec, ChunkJob(str(out), chunk, 16, 1, 1, {}, again))
+    assert (done.files, done.n_planned) == ((), 0) and again.calls == []
     assert sorted(p.name for p in (out / "chunks").iterdir()) == before
 
 
 # --- local worker processes ----------------------------------------------------------------------
 
 
-@pytest.mark.slow
 def test_worker_processes_sweep_equals_the_local_one(
-    reference: Path, inputs: Path, tmp_path: Path, capsys
+    reference: Path, inputs: Path, tmp_path: Path
 ) -> None:
+    """``--workers 2`` (one problem per chunk): the command's library call runs the chunks in
+    two spawned worker processes, each committing its chunks under their keys; every problem
+    planned once (planning stubbed by the reference's saved plans, pickled to the workers)."""
+    spec = seed0_spec(inputs)
+    hooks = tmp_path / "hooks"
+    hooks.mkdir()
     out = tmp_path / "workers"
-    capsys.readouterr()
-    assert main(sweep_args(inputs, out, "--workers", "2", "--chunk", "1")) == 0
-    printed = capsys.readouterr()
+    stream = io.StringIO()
+    execution = Execution(chunk=1, workers=2, batch=16, platform="cpu")
+    stub = sweep_inputs.StoredPlans(reference, spec, hooks)
+    result = launch_sweep(spec, out, execution, planner=stub, progress=ProgressBar(stream))
+    assert (result.n_rows, result.n_planned) == (N_ROWS, N_ROWS)
+    calls = stub.logged()
+    assert sorted(indexes for indexes, _ in calls) == [[i] for i in range(N_ROWS)]
+    assert os.getpid() not in {pid for _, pid in calls}  # planned in the workers
     assert_same_sweep(out, reference, chunk=1)
-    assert execution(out)["workers"] == 2
-    lines = [line for line in printed.err.splitlines() if " problems " in line]
+    assert execution_of(out)["workers"] == 2
+    lines = [line for line in stream.getvalue().splitlines() if " problems " in line]
     assert len(lines) == 1 + N_ROWS and "worker processes" in lines[0] and "pid" in lines[-1]
 
 
 def test_a_dead_worker_process_stops_the_sweep_and_the_resume_finishes_it(
     reference: Path, inputs: Path, tmp_path: Path
 ) -> None:
-    spec = load_sweep(inputs / "hw.yaml", inputs / "grid.yaml", None, (0,), TINY_SETTINGS)
+    spec = seed0_spec(inputs)
     hooks = tmp_path / "hooks"
     hooks.mkdir()
     out = tmp_path / "killed"
-    stub = KillOnce(reference, spec, 2, hooks)  # the worker planning problem 2 dies (once)
+    stub = sweep_inputs.StoredPlans(reference, spec, hooks, kill=2)  # its worker dies, once
     with pytest.raises(WorkerDied, match="--resume continues"):
         drive(spec, out, ProcessExecutor(spec, out, Execution(chunk=1, workers=2), stub), 1)
     assert (hooks / "killed").is_file()
@@ -361,6 +363,5 @@ def test_a_dead_worker_process_stops_the_sweep_and_the_resume_finishes_it(
     rows = committed_rows(out)
     assert rows is not None and len(rows) == N_ROWS  # no row twice, none lost
     pd.testing.assert_frame_equal(
-        untimed(read_results(result.results_parquet)),
-        untimed(read_results(reference / "results.parquet")),
+        untimed(read_results(result.results_parquet)), untimed(reference_table(reference))
     )
