@@ -21,6 +21,7 @@ import numpy as np
 import pandas as pd
 
 from ladderjax.report.attribution import attribution_table, plot_attribution
+from ladderjax.report.design_maps import design_section
 from ladderjax.report.failures import FAILURE_NOTE, failure_counts, failure_rows, shown_modes
 from ladderjax.report.grip import GRIP_HEATMAP_PNG, grip_markdown, plot_grip_heatmap
 from ladderjax.report.heatmaps import plot_heatmaps
@@ -389,6 +390,8 @@ def write_report(
     written.append(plot_intervals(df, out / INTERVALS_PNG))
     written.append(plot_attribution(df, out / ATTRIBUTION_PNG))
     summary = out / SUMMARY_MD
-    summary.write_text(summary_markdown(df, images=True, source=source, baseline=baseline))
+    markdown = summary_markdown(df, images=True, source=source, baseline=baseline)
+    # Design maps (shares per pair of design axes, least change per ladder) when variants differ.
+    summary.write_text(markdown + design_section(df, out))
     logger.info("wrote %s", summary)
     return [*written, summary]
