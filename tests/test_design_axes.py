@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 from ladderjax.config import HardwareConfig, load_hardware
-from ladderjax.config.hardware import (
+from ladderjax.config.design_axes import (
     AXES_LIMIT,
     MAX_DESIGN_VARIANTS,
     DesignAxis,

@@ -13,41 +13,26 @@ Format (``configs/hardware.yaml``)::
 
 Each variant takes ``name`` (required) and any other :class:`HardwareVariant` field.
 
-Design axes (``configs/design_axes.yaml``), beside or instead of ``variants``::
-
-    defaults:              # the fixed fields of every generated variant
-      friction: 0.4
-    axes:                  # numeric HardwareVariant fields, each a range or a list
-      leg_pitch_extra_deg: {start: 0, stop: 20, step: 5}    # stop inclusive: 0, 5, 10, 15, 20
-      shin_thickness_delta_m: [0, -0.01, -0.02, -0.03]      # in the order given
-    name_prefix: map       # optional: names map_legpitch+0_knees+0cm, ...
-    max_variants: 1000     # the most it may hold: required above AXES_LIMIT (500), at most 10000
-
-The axes expand into their product, after the listed ``variants``: the first axis varies
-slowest, each axis's values in its order (a range ascending). Every value is rounded to 1e-9 in
-the field's unit; a range's values are ``start + k * step`` for ``k = 0 .. n``, computed per
-``k`` (no drift accumulates), with ``stop - start`` a whole number ``n`` of steps (within 1e-6 of
-a step), as the ladder grid's axes (:func:`ladderjax.config.axis_range`): ``{start: -0.03, stop:
-0, step: 0.01}`` gives exactly -0.03, -0.02, -0.01, 0.0. A value's name part is its label and
-the value in the label's unit, signed for the two deltas of the stock robot (``legpitch+10``,
-``knees-1.5cm``, ``fingers4Nm``: :data:`NAME_PARTS`), joined by ``_`` (:func:`design_name`).
-A field on an axis may not also be in ``defaults``; ``thumb_torque_nm: null`` in ``defaults``
-makes the thumb follow a ``finger_torque_nm`` axis. The config records its axes
-(:attr:`HardwareConfig.axes`).
+Design axes (``axes:``, beside or instead of ``variants``) expand into the product of
+variants: :mod:`ladderjax.config.design_axes`.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import difflib
-import itertools
 import math
 import os
-import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
-from ladderjax.config.grid import axis_range
+from ladderjax.config.design_axes import (
+    DesignAxis,
+    check_count,
+    expand_axes,
+    parse_axes,
+    parse_name_prefix,
+)
 from ladderjax.config.strict import (
     at_index,
     at_key,
@@ -55,62 +40,16 @@ from ladderjax.config.strict import (
     convert,
     from_mapping,
     load_yaml,
-    one_line,
     short_repr,
-    unknown_key_error,
 )
-from ladderjax.errors import ConfigError, field_error
-from ladderjax.variants.hardware import VARIANT_PARAMETERS, HardwareVariant, VariantParameter
+from ladderjax.errors import ConfigError
+from ladderjax.variants.hardware import HardwareVariant
 
 _TOP_KEYS = ("description", "defaults", "variants", "axes", "name_prefix", "max_variants")
 _AXES_ONLY_KEYS = ("name_prefix", "max_variants")
 _VARIANT_KEYS = tuple(f.name for f in dataclasses.fields(HardwareVariant))
 _DEFAULT_KEYS = tuple(k for k in _VARIANT_KEYS if k != "name")
-_RANGE_KEYS = ("start", "stop", "step")
-_PARAMETERS = {p.name: p for p in VARIANT_PARAMETERS}
-AXIS_FIELDS: tuple[str, ...] = tuple(_PARAMETERS)  # the fields a design axis may vary
 MAX_VARIANTS = 1000  # listed variants of one file (a sweep builds a model per variant and ladder)
-AXES_LIMIT = 500  # variants of a file with axes, unless its max_variants allows more
-MAX_DESIGN_VARIANTS = 10_000  # the most max_variants may allow
-_DECIMALS = 9  # axis values are rounded to 1e-9
-_NAME_MAX = 64  # HardwareVariant.name
-_PREFIX_RE = re.compile(r"^[A-Za-z0-9_.+-]{1,32}$")
-
-# A design axis's part of a generated name: label, factor to the shown unit, unit, sign shown.
-NAME_PARTS: dict[str, tuple[str, float, str, bool]] = {
-    "leg_pitch_extra_deg": ("legpitch", 1.0, "", True),  # legpitch+10 (configs/hardware.yaml)
-    "shin_thickness_delta_m": ("knees", 100.0, "cm", True),  # knees-1.5cm
-    "finger_torque_nm": ("fingers", 1.0, "Nm", False),  # fingers4Nm
-    "thumb_torque_nm": ("thumb", 1.0, "Nm", False),
-    "friction": ("friction", 1.0, "", False),
-    "joint_torque_scale": ("jointtorque", 1.0, "x", False),
-    "torso_payload_kg": ("payload", 1.0, "kg", False),
-}
-
-
-@dataclass(frozen=True)
-class DesignAxis:
-    """One design axis: a numeric :class:`HardwareVariant` field and its values, in order.
-
-    Raises:
-        ConfigError: ``field`` is not one of :data:`AXIS_FIELDS`, or ``values`` is not a
-            non-empty tuple of distinct finite numbers.
-    """
-
-    field: str
-    values: tuple[float, ...]
-
-    def __post_init__(self) -> None:
-        if self.field not in _PARAMETERS:
-            raise field_error(ConfigError, "axis", self.field, f"one of {', '.join(AXIS_FIELDS)}")
-        values = self.values
-        ok = isinstance(values, tuple) and len(values) > 0
-        ok = ok and all(_is_number(v) for v in values) and len(set(values)) == len(values)
-        if not ok:
-            raise ConfigError(
-                f"{self.field} = {short_repr(values)} is not allowed; "
-                "expected a non-empty tuple of distinct finite numbers"
-            )
 
 
 @dataclass(frozen=True)
@@ -218,15 +157,15 @@ def load_hardware(path: str | os.PathLike[str]) -> HardwareConfig:
         return HardwareConfig(variants=tuple(variants), description=description)
 
     axes_where = at_key(where, "axes")
-    axes = _parse_axes(top["axes"], axes_where)
+    axes = parse_axes(top["axes"], axes_where)
     for axis in axes:
         if axis.field in defaults:
             raise ConfigError(
                 f"{at_key(defaults_where, axis.field)}: not allowed with the design axis "
                 f"{axis.field!r} (axes sets it)"
             )
-    prefix = _name_prefix(top.get("name_prefix", ""), at_key(where, "name_prefix"))
-    _check_count(axes, len(variants), top.get("max_variants"), where)
+    prefix = parse_name_prefix(top.get("name_prefix", ""), at_key(where, "name_prefix"))
+    check_count(axes, len(variants), top.get("max_variants"), where)
     listed = {v.name: i for i, v in enumerate(variants)}
     for variant in expand_axes(axes, defaults, prefix, axes_where):
         if variant.name in listed:
@@ -271,213 +210,6 @@ def _listed_variants(
         first_index[variant.name] = i
         variants.append(variant)
     return variants
-
-
-def design_name(values: Mapping[str, float], name_prefix: str = "", where: str = "axes") -> str:
-    """The generated name of a design point: its axes' parts (:data:`NAME_PARTS`) joined by ``_``.
-
-    Args:
-        values: The point's value on each axis, in axis order (field name -> value).
-        name_prefix: Put first (``"map"`` gives ``map_legpitch+10_knees-1.5cm``).
-        where: Location for messages.
-
-    Returns:
-        E.g. ``legpitch+10_knees-1.5cm`` for ``{leg_pitch_extra_deg: 10, shin_thickness_delta_m:
-        -0.015}``; distinct values (at 1e-9 in the field's unit) give distinct names.
-
-    Raises:
-        ConfigError: The name is longer than a variant name may be (64 characters).
-    """
-    parts = [name_prefix] if name_prefix else []
-    for field, value in values.items():
-        label, factor, unit, signed = NAME_PARTS.get(
-            field, (field.replace("_", ""), 1.0, "", False)
-        )
-        text = _number(value * factor)
-        parts.append(f"{label}{'+' if signed and not text.startswith('-') else ''}{text}{unit}")
-    name = "_".join(parts)
-    if len(name) > _NAME_MAX:
-        raise ConfigError(
-            f"{where}: the generated name {name!r} has {len(name)} characters; expected at most "
-            f"{_NAME_MAX} (use fewer axes or a shorter name_prefix)"
-        )
-    return name
-
-
-def expand_axes(
-    axes: Sequence[DesignAxis],
-    defaults: Mapping[str, object] | None = None,
-    name_prefix: str = "",
-    where: str = "axes",
-) -> tuple[HardwareVariant, ...]:
-    """Every point of the product of ``axes`` as a named :class:`HardwareVariant`.
-
-    Args:
-        axes: The design axes; the first varies slowest.
-        defaults: The other fields of every variant (YAML values; checked here).
-        name_prefix: Prefix of the generated names (:func:`design_name`).
-        where: Location for messages.
-
-    Returns:
-        ``prod(len(axis.values))`` variants, in product order.
-
-    Raises:
-        ConfigError: A generated name is too long, or a point is not a valid variant (the
-            message names it).
-    """
-    fields = [a.field for a in axes]
-    out: list[HardwareVariant] = []
-    for point in itertools.product(*(a.values for a in axes)):
-        values = dict(zip(fields, point, strict=True))
-        name = design_name(values, name_prefix, where)
-        out.append(
-            from_mapping(
-                HardwareVariant, {**(defaults or {}), **values, "name": name}, f"{where} ({name})"
-            )
-        )
-    return tuple(out)
-
-
-def _parse_axes(raw: object, where: str) -> tuple[DesignAxis, ...]:
-    if not isinstance(raw, Mapping) or not raw:
-        raise ConfigError(
-            f"{where} = {short_repr(raw)} is not allowed; expected a non-empty mapping of "
-            f"numeric HardwareVariant fields ({', '.join(AXIS_FIELDS)}) to a list of numbers or "
-            "{start, stop, step}"
-        )
-    axes: list[DesignAxis] = []
-    for key, spec in raw.items():
-        if key not in _PARAMETERS:
-            if key in _VARIANT_KEYS:
-                raise ConfigError(
-                    f"{at_key(where, key)}: not a numeric HardwareVariant field, so not a design "
-                    f"axis (axes: {', '.join(AXIS_FIELDS)})"
-                )
-            raise unknown_key_error(key, AXIS_FIELDS, where)
-        axis_where = at_key(where, key)
-        axes.append(DesignAxis(key, _axis_values(spec, axis_where, _PARAMETERS[key])))
-    return tuple(axes)
-
-
-def _axis_values(raw: object, where: str, p: VariantParameter) -> tuple[float, ...]:
-    allowed = f"a number in [{p.lo:g}, {p.hi:g}] (the range of {p.name})"
-    if isinstance(raw, list):
-        if not raw:
-            raise ConfigError(f"{where} = [] is not allowed; expected at least one value")
-        if len(raw) > MAX_DESIGN_VARIANTS:
-            raise ConfigError(
-                f"{where}: {len(raw)} values is not allowed; expected at most {MAX_DESIGN_VARIANTS}"
-            )
-        first: dict[float, int] = {}
-        values: list[float] = []
-        for i, item in enumerate(raw):
-            item_where = at_index(where, i)
-            value = _rounded(convert(float, item, item_where))
-            if not (math.isfinite(value) and p.lo <= value <= p.hi):
-                raise field_error(ConfigError, item_where, item, allowed)
-            if value in first:
-                raise ConfigError(
-                    f"{item_where} = {item!r} is not allowed; the value is already given at "
-                    f"[{first[value]}] (axis values must be distinct at 1e-9)"
-                )
-            first[value] = i
-            values.append(value)
-        return tuple(values)
-    if not isinstance(raw, Mapping):
-        raise ConfigError(
-            f"{where} = {short_repr(raw)} is not allowed; expected a list of numbers or a "
-            "mapping {start, stop, step}"
-        )
-    spec = check_keys(raw, _RANGE_KEYS, where)
-    missing = [k for k in _RANGE_KEYS if k not in spec]
-    if missing:
-        raise ConfigError(
-            f"{where}: missing range key(s): {', '.join(missing)} (a range is "
-            "{start, stop, step}, stop inclusive)"
-        )
-    start, stop, step = (convert(float, spec[k], at_key(where, k)) for k in _RANGE_KEYS)
-    for key, value in zip(_RANGE_KEYS, (start, stop, step), strict=True):
-        if not math.isfinite(value):
-            raise field_error(ConfigError, at_key(where, key), value, "a finite number")
-    if step <= 0:
-        raise field_error(ConfigError, at_key(where, "step"), step, "> 0")
-    if stop < start:
-        raise field_error(
-            ConfigError,
-            at_key(where, "stop"),
-            stop,
-            f">= start ({start!r}); for values downwards list them, e.g. [0, -0.01, -0.02]",
-        )
-    for key, value in (("start", start), ("stop", stop)):
-        if not p.lo <= value <= p.hi:
-            raise field_error(ConfigError, at_key(where, key), value, allowed)
-    try:
-        steps = tuple(_rounded(v) for v in axis_range(start, stop, step))
-    except ConfigError as e:
-        raise ConfigError(f"{where}: {one_line(e)}") from None
-    for value in steps:  # a stop within 1e-6 step of the grid may put the last value outside
-        if not p.lo <= value <= p.hi:
-            raise ConfigError(
-                f"{where}: the range's value {value!r} is not allowed; expected {allowed}"
-            )
-    return steps
-
-
-def _name_prefix(raw: object, where: str) -> str:
-    prefix = convert(str, raw, where)
-    if prefix and not _PREFIX_RE.match(prefix):
-        raise field_error(ConfigError, where, prefix, "1-32 characters of [A-Za-z0-9_.+-]")
-    return prefix
-
-
-def _check_count(
-    axes: Sequence[DesignAxis], n_listed: int, max_variants: object, where: str
-) -> None:
-    sizes = [len(a.values) for a in axes]
-    total = n_listed + math.prod(sizes)
-    what = " x ".join(str(n) for n in sizes)
-    what = f"{what} = {math.prod(sizes)}" if len(sizes) > 1 else what
-    what += f" variants from the axes (+ {n_listed} listed)" if n_listed else " variants"
-    if total > MAX_DESIGN_VARIANTS:
-        raise ConfigError(
-            f"{at_key(where, 'axes')}: {what} is not allowed; expected at most "
-            f"{MAX_DESIGN_VARIANTS} in one file (use fewer axis values)"
-        )
-    limit_where = at_key(where, "max_variants")
-    if max_variants is None:
-        if total > AXES_LIMIT:
-            raise ConfigError(
-                f"{at_key(where, 'axes')}: {what} is over {AXES_LIMIT}; to run them all, add "
-                f"'max_variants: {total}' to the file (at most {MAX_DESIGN_VARIANTS})"
-            )
-        return
-    limit = convert(int, max_variants, limit_where)
-    if not 1 <= limit <= MAX_DESIGN_VARIANTS:
-        raise field_error(
-            ConfigError, limit_where, limit, f"an integer in [1, {MAX_DESIGN_VARIANTS}]"
-        )
-    if total > limit:
-        raise field_error(
-            ConfigError,
-            limit_where,
-            limit,
-            f"at least {total} (the file holds {what}), at most {MAX_DESIGN_VARIANTS}",
-        )
-
-
-def _rounded(value: float) -> float:
-    """``value`` rounded to 1e-9, with -0.0 made 0.0 (a range may land on -0.0)."""
-    return round(value, _DECIMALS) + 0.0 if math.isfinite(value) else value
-
-
-def _number(value: float) -> str:
-    """Shortest text of ``value`` rounded to 1e-9: ``10``, ``-1.5``, ``0.8``."""
-    text = repr(_rounded(value))
-    return text[:-2] if text.endswith(".0") else text
-
-
-def _is_number(value: object) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
 
 
 def variants_by_name(

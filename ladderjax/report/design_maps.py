@@ -37,7 +37,7 @@ from typing import TYPE_CHECKING, Literal, NamedTuple
 import numpy as np
 import pandas as pd
 
-from ladderjax.config.hardware import NAME_PARTS
+from ladderjax.config.design_axes import NAME_PARTS
 from ladderjax.errors import ConfigError, field_error
 from ladderjax.report._figure import new_figure, save_figure
 from ladderjax.report.heatmaps import cell_edges, ladder_axes
