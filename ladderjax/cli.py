@@ -437,22 +437,12 @@ def _cmd_explain(args: argparse.Namespace) -> int:
     # float64 for the check's LP and the persistent compilation cache (a second explain of the
     # same scene loads the check and its derivative instead of compiling them for minutes).
     configure_jax(None)
-    from ladderjax.report import read_results
-    from ladderjax.sensitivity.explain import (
-        explain,
-        find_row,
-        format_explanation,
-        load_case,
-        results_table,
-        row_text,
-    )
+    from ladderjax.report.results_file import find_row, read_results, results_table_path
+    from ladderjax.sensitivity.explain import explain, format_explanation, load_case, row_text
 
     folder = Path(args.results)
-    if not folder.is_dir():
-        raise field_error(ConfigError, "RESULTS_DIR", str(folder), "an existing folder")
-    row = find_row(
-        read_results(results_table(folder)), args.variant, args.incline, args.spacing, args.seed
-    )
+    table = read_results(results_table_path(folder))  # one-line errors for a bad folder
+    row = find_row(table, args.variant, args.incline, args.spacing, args.seed)
     print(format_explanation(explain(load_case(folder, row)), row_text(row)))
     return 0
 

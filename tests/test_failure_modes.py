@@ -33,7 +33,7 @@ from ladderjax.planner.plan_file import load_plan
 from ladderjax.report import read_results, summary_markdown, validate_results
 from ladderjax.report.failures import failure_counts
 from ladderjax.report.table import FAILURE_MODES, GRIP_SETTINGS, NO_PLAN, column, failure_column
-from ladderjax.sweep.grip_protocol import failure_values
+from ladderjax.sweep.rows import failure_values
 from ladderjax.variants.hardware import HardwareVariant
 
 DATA = Path(__file__).parent / "data"

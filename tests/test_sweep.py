@@ -56,7 +56,7 @@ from ladderjax.physics import validate_plan
 from ladderjax.planner.plan import PrimitiveStatus
 from ladderjax.planner.plan_file import load_plan
 from ladderjax.report.results_file import read_results
-from ladderjax.report.table import NO_PLAN, PHYSICS_COLUMNS
+from ladderjax.report.table import NO_PLAN, PHYSICS_COLUMNS, PHYSICS_FAILURE_COLUMNS
 from ladderjax.sweep import (
     Execution,
     GridPlanner,
@@ -477,7 +477,7 @@ def test_resume_of_a_finished_sweep_plans_nothing(
 
 # --- sweep --validate ----------------------------------------------------------------------------
 
-PHYSICS_NAMES = [c.name for c in PHYSICS_COLUMNS]
+PHYSICS_NAMES = [c.name for c in (*PHYSICS_COLUMNS, *PHYSICS_FAILURE_COLUMNS)]
 
 
 @pytest.fixture(scope="module")
@@ -513,12 +513,18 @@ def test_validated_sweep_physics_columns_equal_validate_plan(
                 False,
             )
             assert math.isnan(row.physics_peak_torque_fraction)
+            assert (row.physics_failure_mode, row.physics_failure_primitive) == (NO_PLAN, "")
             continue
         n_validated += 1
         oracle = validate_plan(plan)  # alone, with its own variant, default physics settings
         assert row.physics_completed == oracle.primitives_completed, row.plan_path
         got = (row.physics_success, row.physics_reason, row.physics_fell, row.physics_diverged)
         assert got == (oracle.success, oracle.reason, oracle.fell, oracle.diverged)
+        failure = (row.physics_failure_mode, row.physics_failure_primitive)
+        assert failure == (oracle.failure.mode, oracle.failure.primitive), row.plan_path
+        assert row.physics_failure_s == oracle.failure.time_s or (
+            math.isnan(row.physics_failure_s) and math.isnan(oracle.failure.time_s)
+        )
         assert row.physics_peak_torque_fraction == oracle.peak_torque_fraction
     assert n_validated > 0  # the test compares something
     config = json.loads((validated_sweep / "resolved_config.json").read_text())["config"]

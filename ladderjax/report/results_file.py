@@ -360,3 +360,56 @@ def write_results(df: pd.DataFrame, path: str | Path) -> Path:
     else:
         table.to_csv(path, index=False)
     return path
+
+
+def results_table_path(results_dir: str | Path) -> Path:
+    """The sweep's table in ``results_dir`` (``results.parquet``, else ``results.csv``).
+
+    Raises:
+        ConfigError: No such folder, or it holds neither file.
+    """
+    folder = Path(results_dir)
+    if not folder.is_dir():
+        raise field_error(
+            ConfigError, "RESULTS_DIR", str(results_dir), "an existing sweep results folder"
+        )
+    for name in ("results.parquet", "results.csv"):
+        if (folder / name).is_file():
+            return folder / name
+    raise field_error(
+        ConfigError, "RESULTS_DIR", str(results_dir), "a folder with results.parquet or .csv"
+    )
+
+
+def find_row(
+    table: pd.DataFrame, variant: str, incline_deg: float, spacing_m: float, seed: int | None
+) -> pd.Series:
+    """The table's row of (variant, incline, spacing, seed); seed None = the lowest seed.
+
+    Raises:
+        ConfigError: One line naming the flag whose value has no row, and what the table has.
+    """
+    variants = sorted(set(table["variant"]))
+    rows = table[table["variant"] == variant]
+    if rows.empty:
+        raise field_error(ConfigError, "--variant", variant, f"a variant of the table: {variants}")
+    on = np.isclose(rows["incline_deg"].to_numpy(float), incline_deg) & np.isclose(
+        rows["rung_spacing_m"].to_numpy(float), spacing_m
+    )
+    if not on.any():
+        pairs = zip(rows["incline_deg"], rows["rung_spacing_m"], strict=True)
+        ladders = sorted({(float(a), float(s)) for a, s in pairs})
+        shown = ", ".join(f"{a:g}/{s:g}" for a, s in ladders[:12])
+        raise field_error(
+            ConfigError,
+            "--incline/--spacing",
+            f"{incline_deg:g}/{spacing_m:g}",
+            f"a ladder of variant {variant!r} (incline/spacing: {shown})",
+        )
+    rows = rows[on]
+    seeds = sorted(int(s) for s in rows["seed"])
+    pick = seeds[0] if seed is None else seed
+    rows = rows[rows["seed"] == pick]
+    if rows.empty:
+        raise field_error(ConfigError, "--seed", seed, f"a seed of that row: {seeds}")
+    return rows.iloc[0]

@@ -22,6 +22,7 @@ import pandas as pd
 
 from ladderjax.report.attribution import attribution_table, plot_attribution
 from ladderjax.report.design_maps import design_section
+from ladderjax.report.drilldown import runs_markdown
 from ladderjax.report.failures import FAILURE_NOTE, failure_counts, failure_rows, shown_modes
 from ladderjax.report.grip import GRIP_HEATMAP_PNG, grip_markdown, plot_grip_heatmap
 from ladderjax.report.heatmaps import plot_heatmaps
@@ -392,6 +393,9 @@ def write_report(
     summary = out / SUMMARY_MD
     markdown = summary_markdown(df, images=True, source=source, baseline=baseline)
     # Design maps (shares per pair of design axes, least change per ladder) when variants differ.
-    summary.write_text(markdown + design_section(df, out))
+    markdown += design_section(df, out)
+    if source:  # a results file: its folder holds the plans the table names
+        markdown += runs_markdown(df, Path(source).parent, out)
+    summary.write_text(markdown)
     logger.info("wrote %s", summary)
     return [*written, summary]

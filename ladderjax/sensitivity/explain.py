@@ -1,7 +1,8 @@
 """``ladderjax explain``: why one run of a results table stopped, and which hardware change helps.
 
-:func:`find_row` picks the (variant, ladder, seed) row of a results table; :func:`load_case`
-loads its plan and chooses the configuration to differentiate at; :func:`explain` computes the
+:func:`ladderjax.report.results_file.find_row` picks the (variant, ladder, seed) row of a results
+table; :func:`load_case` loads its plan and chooses the configuration to differentiate at;
+:func:`explain` computes the
 blocking margin (or, for a plan with nothing blocked, the tightest margins) and its sensitivities
 (:class:`~.evaluate.SensitivityEngine`); :func:`format_explanation` prints them.
 
@@ -37,56 +38,6 @@ from ladderjax.sensitivity.evaluate import (
 )
 from ladderjax.sensitivity.parameters import DEFAULT_PARAMETERS, PARAMETERS
 from ladderjax.variants.hardware import HardwareVariant
-
-TABLE_NAMES = ("results.parquet", "results.csv", "results_grip.parquet")
-
-
-def results_table(folder: Path) -> Path:
-    """The results table of a results folder (``results.parquet``, else ``.csv``).
-
-    Raises:
-        ConfigError: No table in the folder.
-    """
-    for name in TABLE_NAMES:
-        if (folder / name).is_file():
-            return folder / name
-    raise field_error(
-        ConfigError, "RESULTS_DIR", str(folder), "a folder with results.parquet or .csv"
-    )
-
-
-def find_row(
-    table: pd.DataFrame, variant: str, incline_deg: float, spacing_m: float, seed: int | None
-) -> pd.Series:
-    """The table's row of (variant, incline, spacing, seed); seed None = the lowest seed.
-
-    Raises:
-        ConfigError: One line naming the flag whose value has no row, and what the table has.
-    """
-    variants = sorted(set(table["variant"]))
-    rows = table[table["variant"] == variant]
-    if rows.empty:
-        raise field_error(ConfigError, "--variant", variant, f"a variant of the table: {variants}")
-    on = np.isclose(rows["incline_deg"].to_numpy(float), incline_deg) & np.isclose(
-        rows["rung_spacing_m"].to_numpy(float), spacing_m
-    )
-    if not on.any():
-        pairs = zip(rows["incline_deg"], rows["rung_spacing_m"], strict=True)
-        ladders = sorted({(float(a), float(s)) for a, s in pairs})
-        shown = ", ".join(f"{a:g}/{s:g}" for a, s in ladders[:12])
-        raise field_error(
-            ConfigError,
-            "--incline/--spacing",
-            f"{incline_deg:g}/{spacing_m:g}",
-            f"a ladder of variant {variant!r} (incline/spacing: {shown})",
-        )
-    rows = rows[on]
-    seeds = sorted(int(s) for s in rows["seed"])
-    pick = seeds[0] if seed is None else seed
-    rows = rows[rows["seed"] == pick]
-    if rows.empty:
-        raise field_error(ConfigError, "--seed", seed, f"a seed of that row: {seeds}")
-    return rows.iloc[0]
 
 
 def row_text(row: pd.Series) -> str:

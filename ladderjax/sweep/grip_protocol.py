@@ -46,8 +46,9 @@ from ladderjax.physics.validate import validate_plans
 from ladderjax.planner.plan import Plan
 from ladderjax.planner.plan_file import load_plan
 from ladderjax.provenance import write_resolved
-from ladderjax.report.results_file import read_results, write_results
+from ladderjax.report.results_file import read_results, results_table_path, write_results
 from ladderjax.report.table import GRIP_COLUMNS, GRIP_SETTINGS, NO_PLAN, ROW_KEY, column
+from ladderjax.sweep.rows import failure_values
 from ladderjax.variants.hardware import HardwareVariant
 
 log = logging.getLogger(__name__)
@@ -175,25 +176,6 @@ class GripProtocolResult(NamedTuple):
     n_rollouts: int
 
 
-def results_table_path(results_dir: str | Path) -> Path:
-    """The sweep's table in ``results_dir`` (``results.parquet``, else ``results.csv``).
-
-    Raises:
-        ConfigError: No such folder, or it holds neither file.
-    """
-    folder = Path(results_dir)
-    if not folder.is_dir():
-        raise field_error(
-            ConfigError, "RESULTS_DIR", str(results_dir), "an existing sweep results folder"
-        )
-    for name in ("results.parquet", "results.csv"):
-        if (folder / name).is_file():
-            return folder / name
-    raise field_error(
-        ConfigError, "RESULTS_DIR", str(results_dir), "a folder with results.parquet or .csv"
-    )
-
-
 def _with_grip(variant: HardwareVariant, name: str, finger_nm: float, thumb_nm: float):
     return dataclasses.replace(
         variant,
@@ -201,21 +183,6 @@ def _with_grip(variant: HardwareVariant, name: str, finger_nm: float, thumb_nm: 
         finger_torque_nm=float(finger_nm),
         thumb_torque_nm=float(thumb_nm),
     )
-
-
-def failure_values(prefix: str, o: Outcome | None) -> dict[str, Any]:
-    """``<prefix>_failure_mode``, ``_failure_primitive`` and ``_failure_s`` of a rollout's
-    outcome (``Outcome.failure``; :data:`NO_PLAN`, '' and NaN when not rolled out): the failure
-    columns of :func:`ladderjax.report.table.failure_columns`."""
-    if o is None:
-        mode, primitive, time_s = NO_PLAN, "", math.nan
-    else:
-        mode, primitive, time_s = o.failure.mode, o.failure.primitive, o.failure.time_s
-    return {
-        f"{prefix}_failure_mode": str(mode),
-        f"{prefix}_failure_primitive": str(primitive),
-        f"{prefix}_failure_s": float(time_s),
-    }
 
 
 def _outcome_columns(name: str, torques: tuple[float, float], o: Outcome | None):

@@ -11,6 +11,7 @@ a plan with nothing planned is not run, and its columns say so (:data:`NO_PLAN`)
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 from ladderjax.ladder.spec import LadderSpec
@@ -92,7 +93,9 @@ def physics_columns(outcome: Outcome | None) -> dict[str, Any]:
         ``physics_completed`` (primitives completed in sequence), ``physics_success``,
         ``physics_reason`` (the first failure, ``''`` on success, :data:`NO_PLAN` when not
         validated), ``physics_fell``, ``physics_diverged`` and
-        ``physics_peak_torque_fraction`` (|torque| / limit; NaN when not validated).
+        ``physics_peak_torque_fraction`` (|torque| / limit; NaN when not validated) and the
+        first failure mode's columns (``physics_failure_mode``, ``_primitive``, ``_s``:
+        :func:`failure_values`).
     """
     if outcome is None:
         return {
@@ -102,6 +105,7 @@ def physics_columns(outcome: Outcome | None) -> dict[str, Any]:
             "physics_fell": False,
             "physics_diverged": False,
             "physics_peak_torque_fraction": float("nan"),
+            **failure_values("physics", None),
         }
     return {
         "physics_completed": int(outcome.primitives_completed),
@@ -110,4 +114,20 @@ def physics_columns(outcome: Outcome | None) -> dict[str, Any]:
         "physics_fell": bool(outcome.fell),
         "physics_diverged": bool(outcome.diverged),
         "physics_peak_torque_fraction": float(outcome.peak_torque_fraction),
+        **failure_values("physics", outcome),
+    }
+
+
+def failure_values(prefix: str, o: Outcome | None) -> dict[str, Any]:
+    """``<prefix>_failure_mode``, ``_failure_primitive`` and ``_failure_s`` of a rollout's
+    outcome (``Outcome.failure``; :data:`NO_PLAN`, '' and NaN when not rolled out): the failure
+    columns of :func:`ladderjax.report.table.failure_columns`."""
+    if o is None:
+        mode, primitive, time_s = NO_PLAN, "", math.nan
+    else:
+        mode, primitive, time_s = o.failure.mode, o.failure.primitive, o.failure.time_s
+    return {
+        f"{prefix}_failure_mode": str(mode),
+        f"{prefix}_failure_primitive": str(primitive),
+        f"{prefix}_failure_s": float(time_s),
     }

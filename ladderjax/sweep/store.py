@@ -38,7 +38,13 @@ from ladderjax.errors import ConfigError
 from ladderjax.ladder.spec import LadderSpec
 from ladderjax.provenance import write_resolved
 from ladderjax.report.results_file import validate_results, write_results
-from ladderjax.report.table import PHYSICS_COLUMNS, PLAN_COLUMNS, ROW_KEY
+from ladderjax.report.table import (
+    MISSING_READS_AS,
+    PHYSICS_COLUMNS,
+    PHYSICS_FAILURE_COLUMNS,
+    PLAN_COLUMNS,
+    ROW_KEY,
+)
 from ladderjax.sweep.physics import physics_inputs
 from ladderjax.sweep.spec import SweepProblem, SweepSpec, first_difference
 
@@ -232,7 +238,7 @@ def write_chunk(
         ConfigError: The rows do not fit the results schema.
     """
     physics = bool(rows) and PHYSICS_COLUMNS[0].name in rows[0]
-    columns = PLAN_COLUMNS + (PHYSICS_COLUMNS if physics else ())
+    columns = PLAN_COLUMNS + (PHYSICS_COLUMNS + PHYSICS_FAILURE_COLUMNS if physics else ())
     table = validate_results(pd.DataFrame(list(rows), columns=[c.name for c in columns]))
     folder = out / CHUNKS_DIR
     folder.mkdir(parents=True, exist_ok=True)
@@ -265,10 +271,19 @@ def committed_rows(out: Path) -> pd.DataFrame | None:
     parts = []
     for _, path in files:
         try:
-            parts.append(pd.read_parquet(path))
+            parts.append(_with_failure_columns(pd.read_parquet(path)))
         except (OSError, ValueError) as e:
             raise ConfigError(f"{path}: unreadable chunk ({type(e).__name__})") from None
     return validate_results(pd.concat(parts, ignore_index=True), where=str(out / CHUNKS_DIR))
+
+
+def _with_failure_columns(part: pd.DataFrame) -> pd.DataFrame:
+    """A validated chunk committed before the failure modes existed gets their columns as they
+    read (``MISSING_READS_AS``: unknown), so it joins the newer chunks of a resumed sweep."""
+    if PHYSICS_COLUMNS[0].name not in part.columns:
+        return part
+    missing = [c.name for c in PHYSICS_FAILURE_COLUMNS if c.name not in part.columns]
+    return part.assign(**{name: MISSING_READS_AS[name] for name in missing}) if missing else part
 
 
 def _keys(rows: pd.DataFrame) -> set[RowKey]:

@@ -1,6 +1,7 @@
 """Visualisation: offline rerun recordings (``.rrd``) of plans, configuration sequences and
 physics rollouts."""
 
+from .cell import record_cell as record_cell
 from .geoms import Frames as Frames
 from .geoms import forward_frames as forward_frames
 from .geoms import geom_shape as geom_shape
