@@ -275,13 +275,13 @@ BAD_INPUTS = [
         "negative-step",
         GRID,
         GOOD_GRID.replace("[75, 90]", "{start: 90, stop: 70, step: -1}"),
-        ["incline_deg: step = -1.0", "> 0"],
+        ["incline_deg.step = -1.0 is not allowed", "expected > 0"],
     ),
     (
         "stop-below-start",
         GRID,
         GOOD_GRID.replace("[75, 90]", "{start: 90, stop: 70, step: 1}"),
-        ["incline_deg: stop = 70.0", ">= start"],
+        ["incline_deg.stop = 70.0 is not allowed", "expected >= start (90.0)"],
     ),
     (
         "stop-off-step",
@@ -294,7 +294,7 @@ BAD_INPUTS = [
         "repeated-axis-value",
         GRID,
         GOOD_GRID.replace("[75, 90]", "[75, 90, 75]"),
-        ["incline_deg[2] = 75.0", "distinct"],
+        ["incline_deg[2] = 75 is not allowed", "already given at [0]", "distinct"],
     ),
     (
         "range-unknown-key",

@@ -34,14 +34,11 @@ import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
-from ladderjax.config.grid import axis_range
+from ladderjax.config.grid import parse_axis
 from ladderjax.config.strict import (
-    at_index,
     at_key,
-    check_keys,
     convert,
     from_mapping,
-    one_line,
     short_repr,
     unknown_key_error,
 )
@@ -184,66 +181,9 @@ def parse_axes(raw: object, where: str) -> tuple[DesignAxis, ...]:
 
 def _axis_values(raw: object, where: str, p: VariantParameter) -> tuple[float, ...]:
     allowed = f"a number in [{p.lo:g}, {p.hi:g}] (the range of {p.name})"
-    if isinstance(raw, list):
-        if not raw:
-            raise ConfigError(f"{where} = [] is not allowed; expected at least one value")
-        if len(raw) > MAX_DESIGN_VARIANTS:
-            raise ConfigError(
-                f"{where}: {len(raw)} values is not allowed; expected at most {MAX_DESIGN_VARIANTS}"
-            )
-        first: dict[float, int] = {}
-        values: list[float] = []
-        for i, item in enumerate(raw):
-            item_where = at_index(where, i)
-            value = _rounded(convert(float, item, item_where))
-            if not (math.isfinite(value) and p.lo <= value <= p.hi):
-                raise field_error(ConfigError, item_where, item, allowed)
-            if value in first:
-                raise ConfigError(
-                    f"{item_where} = {item!r} is not allowed; the value is already given at "
-                    f"[{first[value]}] (axis values must be distinct at 1e-9)"
-                )
-            first[value] = i
-            values.append(value)
-        return tuple(values)
-    if not isinstance(raw, Mapping):
-        raise ConfigError(
-            f"{where} = {short_repr(raw)} is not allowed; expected a list of numbers or a "
-            "mapping {start, stop, step}"
-        )
-    spec = check_keys(raw, _RANGE_KEYS, where)
-    missing = [k for k in _RANGE_KEYS if k not in spec]
-    if missing:
-        raise ConfigError(
-            f"{where}: missing range key(s): {', '.join(missing)} (a range is "
-            "{start, stop, step}, stop inclusive)"
-        )
-    start, stop, step = (convert(float, spec[k], at_key(where, k)) for k in _RANGE_KEYS)
-    for key, value in zip(_RANGE_KEYS, (start, stop, step), strict=True):
-        if not math.isfinite(value):
-            raise field_error(ConfigError, at_key(where, key), value, "a finite number")
-    if step <= 0:
-        raise field_error(ConfigError, at_key(where, "step"), step, "> 0")
-    if stop < start:
-        raise field_error(
-            ConfigError,
-            at_key(where, "stop"),
-            stop,
-            f">= start ({start!r}); for values downwards list them, e.g. [0, -0.01, -0.02]",
-        )
-    for key, value in (("start", start), ("stop", stop)):
-        if not p.lo <= value <= p.hi:
-            raise field_error(ConfigError, at_key(where, key), value, allowed)
-    try:
-        steps = tuple(_rounded(v) for v in axis_range(start, stop, step))
-    except ConfigError as e:
-        raise ConfigError(f"{where}: {one_line(e)}") from None
-    for value in steps:  # a stop within 1e-6 step of the grid may put the last value outside
-        if not p.lo <= value <= p.hi:
-            raise ConfigError(
-                f"{where}: the range's value {value!r} is not allowed; expected {allowed}"
-            )
-    return steps
+    return parse_axis(
+        raw, where, bounds=(p.lo, p.hi), allowed=allowed, max_values=MAX_DESIGN_VARIANTS
+    )
 
 
 def parse_name_prefix(raw: object, where: str) -> str:

@@ -19,6 +19,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import os
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 from ladderjax.config.strict import (
@@ -31,7 +32,7 @@ from ladderjax.config.strict import (
     one_line,
     short_repr,
 )
-from ladderjax.errors import ConfigError, SpecError
+from ladderjax.errors import ConfigError, SpecError, field_error
 from ladderjax.ladder.spec import LadderSpec
 
 AXES = ("incline_deg", "rung_spacing_m")
@@ -137,7 +138,7 @@ def load_grid(path: str | os.PathLike[str]) -> LadderGrid:
             raise ConfigError(
                 f"{where}: missing required key {axis!r} (a list or {{start, stop, step}})"
             )
-        axes[axis] = _parse_axis(top[axis], at_key(where, axis))
+        axes[axis] = parse_axis(top[axis], at_key(where, axis))
     n_ladders = len(axes["incline_deg"]) * len(axes["rung_spacing_m"])
     if n_ladders > MAX_LADDERS:
         raise ConfigError(
@@ -196,27 +197,58 @@ def axis_range(start: float, stop: float, step: float) -> tuple[float, ...]:
     return tuple(round(start + k * step, _DECIMALS) for k in range(n + 1))
 
 
-def _parse_axis(raw: object, where: str) -> tuple[float, ...]:
+def parse_axis(
+    raw: object,
+    where: str,
+    *,
+    bounds: tuple[float, float] = (-math.inf, math.inf),
+    allowed: str = "a finite number",
+    max_values: int = _MAX_AXIS_VALUES,
+) -> tuple[float, ...]:
+    """An axis of a config file: a list of distinct numbers, or a range ``{start, stop, step}``
+    (stop inclusive, :func:`axis_range`); every value rounded to 1e-9 (``-0.0`` made 0.0),
+    finite and within ``bounds``. The ladder grid's axes and the hardware file's design axes
+    (:mod:`ladderjax.config.design_axes`) both read theirs with it.
+
+    Args:
+        raw: The YAML value.
+        where: Its location, for messages (``grid.yaml: incline_deg``).
+        bounds: ``(lo, hi)`` every value must lie in; ``allowed`` says so in the messages.
+        max_values: The most values a list may hold (a range: :func:`axis_range`'s limit).
+
+    Returns:
+        The values, in order (a range ascending).
+
+    Raises:
+        ConfigError: One line naming the key, the value and what is allowed: an empty list, a
+            non-number, a value out of bounds or repeated (at 1e-9), a range with an unknown or
+            missing key, a non-finite bound, ``step <= 0``, ``stop < start`` or a stop that is
+            not a whole number of steps from start.
+    """
+    lo, hi = bounds
     if isinstance(raw, list):
         if not raw:
             raise ConfigError(f"{where} = [] is not allowed; expected at least one value")
-        if len(raw) > _MAX_AXIS_VALUES:
+        if len(raw) > max_values:
             raise ConfigError(
-                f"{where}: {len(raw)} values is not allowed; expected at most {_MAX_AXIS_VALUES}"
+                f"{where}: {len(raw)} values is not allowed; expected at most {max_values}"
             )
-        values = tuple(convert(float, v, at_index(where, i)) for i, v in enumerate(raw))
         first: dict[float, int] = {}
-        for i, v in enumerate(values):
-            if not math.isfinite(v):
-                raise ConfigError(f"{at_index(where, i)} = {v!r} is not allowed; expected finite")
-            if v in first:
+        values: list[float] = []
+        for i, item in enumerate(raw):
+            item_where = at_index(where, i)
+            value = _rounded(convert(float, item, item_where))
+            if not (math.isfinite(value) and lo <= value <= hi):
+                raise field_error(ConfigError, item_where, item, allowed)
+            if value in first:
                 raise ConfigError(
-                    f"{at_index(where, i)} = {v!r} is not allowed; the value is already "
-                    f"given at [{first[v]}] (axis values must be distinct)"
+                    f"{item_where} = {item!r} is not allowed; the value is already given at "
+                    f"[{first[value]}] (axis values must be distinct at 1e-9)"
                 )
-            first[v] = i
-        return values
-    if not isinstance(raw, dict):
+            first[value] = i
+            values.append(value)
+        return tuple(values)
+    if not isinstance(raw, Mapping):
         raise ConfigError(
             f"{where} = {short_repr(raw)} is not allowed; expected a list of numbers or a "
             "mapping {start, stop, step}"
@@ -224,12 +256,41 @@ def _parse_axis(raw: object, where: str) -> tuple[float, ...]:
     spec = check_keys(raw, _RANGE_KEYS, where)
     missing = [k for k in _RANGE_KEYS if k not in spec]
     if missing:
-        raise ConfigError(f"{where}: missing range key(s): {', '.join(missing)}")
+        raise ConfigError(
+            f"{where}: missing range key(s): {', '.join(missing)} (a range is "
+            "{start, stop, step}, stop inclusive)"
+        )
     start, stop, step = (convert(float, spec[k], at_key(where, k)) for k in _RANGE_KEYS)
+    for key, value in zip(_RANGE_KEYS, (start, stop, step), strict=True):
+        if not math.isfinite(value):
+            raise field_error(ConfigError, at_key(where, key), value, "a finite number")
+    if step <= 0:
+        raise field_error(ConfigError, at_key(where, "step"), step, "> 0")
+    if stop < start:
+        raise field_error(
+            ConfigError,
+            at_key(where, "stop"),
+            stop,
+            f">= start ({start!r}); for values downwards list them, e.g. [0, -0.01, -0.02]",
+        )
+    for key, value in (("start", start), ("stop", stop)):
+        if not lo <= value <= hi:
+            raise field_error(ConfigError, at_key(where, key), value, allowed)
     try:
-        return axis_range(start, stop, step)
+        steps = tuple(_rounded(v) for v in axis_range(start, stop, step))
     except ConfigError as e:
-        raise ConfigError(f"{where}: {e}") from None
+        raise ConfigError(f"{where}: {one_line(e)}") from None
+    for value in steps:  # a stop within 1e-6 step of the grid may put the last value outside
+        if not lo <= value <= hi:
+            raise ConfigError(
+                f"{where}: the range's value {value!r} is not allowed; expected {allowed}"
+            )
+    return steps
+
+
+def _rounded(value: float) -> float:
+    """``value`` rounded to 1e-9, with -0.0 made 0.0 (a range may land on -0.0)."""
+    return round(value, _DECIMALS) + 0.0 if math.isfinite(value) else value
 
 
 def _is_number(value: object) -> bool:
