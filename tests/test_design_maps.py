@@ -28,16 +28,9 @@ from ladderjax.report.design_maps import (
     write_design_maps,
 )
 from ladderjax.report.table import BLOCKING_CONSTRAINTS
+from ladderjax.variants.hardware import HardwareVariant, parameter_values
 
-STOCK = {
-    "leg_pitch_extra_deg": 0.0,
-    "shin_thickness_delta_m": 0.0,
-    "finger_torque_nm": 0.8,
-    "thumb_torque_nm": 1.6,
-    "friction": 0.4,
-    "joint_torque_scale": 1.0,
-    "torso_payload_kg": 0.0,
-}
+STOCK = parameter_values(HardwareVariant())  # every variant column at its stock value
 INCLINES_DEG = (70.0, 80.0, 90.0)
 SPACINGS_M = (0.20, 0.30)
 LADDERS = list(itertools.product(INCLINES_DEG, SPACINGS_M))

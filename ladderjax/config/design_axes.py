@@ -34,7 +34,7 @@ import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
-from ladderjax.config.grid import parse_axis
+from ladderjax.config.grid import is_finite_number, parse_axis, rounded
 from ladderjax.config.strict import (
     at_key,
     convert,
@@ -51,7 +51,6 @@ _PARAMETERS = {p.name: p for p in VARIANT_PARAMETERS}
 AXIS_FIELDS: tuple[str, ...] = tuple(_PARAMETERS)  # the fields a design axis may vary
 AXES_LIMIT = 500  # variants of a file with axes, unless its max_variants allows more
 MAX_DESIGN_VARIANTS = 10_000  # the most max_variants may allow
-_DECIMALS = 9  # axis values are rounded to 1e-9
 _NAME_MAX = 64  # HardwareVariant.name
 _PREFIX_RE = re.compile(r"^[A-Za-z0-9_.+-]{1,32}$")
 
@@ -84,7 +83,7 @@ class DesignAxis:
             raise field_error(ConfigError, "axis", self.field, f"one of {', '.join(AXIS_FIELDS)}")
         values = self.values
         ok = isinstance(values, tuple) and len(values) > 0
-        ok = ok and all(_is_number(v) for v in values) and len(set(values)) == len(values)
+        ok = ok and all(is_finite_number(v) for v in values) and len(set(values)) == len(values)
         if not ok:
             raise ConfigError(
                 f"{self.field} = {short_repr(values)} is not allowed; "
@@ -231,16 +230,7 @@ def check_count(
         )
 
 
-def _rounded(value: float) -> float:
-    """``value`` rounded to 1e-9, with -0.0 made 0.0 (a range may land on -0.0)."""
-    return round(value, _DECIMALS) + 0.0 if math.isfinite(value) else value
-
-
 def _number(value: float) -> str:
     """Shortest text of ``value`` rounded to 1e-9: ``10``, ``-1.5``, ``0.8``."""
-    text = repr(_rounded(value))
+    text = repr(rounded(value))
     return text[:-2] if text.endswith(".0") else text
-
-
-def _is_number(value: object) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)

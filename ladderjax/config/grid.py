@@ -73,7 +73,7 @@ class LadderGrid:
         for axis in AXES:
             values = getattr(self, axis)
             ok = isinstance(values, tuple) and len(values) > 0
-            ok = ok and all(_is_number(v) for v in values) and len(set(values)) == len(values)
+            ok = ok and all(is_finite_number(v) for v in values) and len(set(values)) == len(values)
             if not ok:
                 raise ConfigError(
                     f"{axis} = {short_repr(values)} is not allowed; "
@@ -237,7 +237,7 @@ def parse_axis(
         values: list[float] = []
         for i, item in enumerate(raw):
             item_where = at_index(where, i)
-            value = _rounded(convert(float, item, item_where))
+            value = rounded(convert(float, item, item_where))
             if not (math.isfinite(value) and lo <= value <= hi):
                 raise field_error(ConfigError, item_where, item, allowed)
             if value in first:
@@ -277,7 +277,7 @@ def parse_axis(
         if not lo <= value <= hi:
             raise field_error(ConfigError, at_key(where, key), value, allowed)
     try:
-        steps = tuple(_rounded(v) for v in axis_range(start, stop, step))
+        steps = tuple(rounded(v) for v in axis_range(start, stop, step))
     except ConfigError as e:
         raise ConfigError(f"{where}: {one_line(e)}") from None
     for value in steps:  # a stop within 1e-6 step of the grid may put the last value outside
@@ -288,10 +288,12 @@ def parse_axis(
     return steps
 
 
-def _rounded(value: float) -> float:
-    """``value`` rounded to 1e-9, with -0.0 made 0.0 (a range may land on -0.0)."""
+def rounded(value: float) -> float:
+    """An axis value: ``value`` rounded to 1e-9, with -0.0 made 0.0 (a range may land on
+    -0.0); a non-finite value as it is."""
     return round(value, _DECIMALS) + 0.0 if math.isfinite(value) else value
 
 
-def _is_number(value: object) -> bool:
+def is_finite_number(value: object) -> bool:
+    """A finite int or float, not a bool."""
     return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
