@@ -258,6 +258,39 @@ def stance_equilibrium(
     )
 
 
+class Geometry(NamedTuple):
+    """The geometric part of the check of one sample (:func:`check_geometry`).
+
+    Attributes:
+        kin: Kinematics at the configuration.
+        contact: The stance's contacts checked.
+        limits: The joint limits checked.
+        env_distance_m: (n_env,) robot-environment pair distances (intended pairs: +inf).
+        self_distance_m: (n_self,) robot-robot pair distances.
+    """
+
+    kin: Kinematics
+    contact: ContactCheck
+    limits: LimitCheck
+    env_distance_m: jax.Array
+    self_distance_m: jax.Array
+
+
+def check_geometry(ctx: CheckContext, m: mjx.Model, stance: Stance, qpos: jax.Array) -> Geometry:
+    """Kinematics, contacts, joint limits and every checked pair distance of one sample: what
+    :func:`check` and the sensitivities (:mod:`ladderjax.sensitivity.margins`) both start from."""
+    s = ctx.settings
+    kin = kinematics(m, qpos)
+    contact = check_contacts(kin, stance, s.contact_tol_m, s.contact_tol_rad)
+    limits = check_limits(m, qpos, ctx.hinge_ids, ctx.hinge_qpos_adr)
+    env_d = pair_distances(m, kin.geom_xpos, kin.geom_xmat, ctx.env_pairs)
+    env_d = jnp.where(intended_pairs(ctx, stance), jnp.inf, env_d)
+    box = int(mujoco.mjtGeom.mjGEOM_BOX)
+    fast = {(box, box): box_box_sat} if s.self_box_box == "sat" else None
+    self_d = pair_distances(m, kin.geom_xpos, kin.geom_xmat, ctx.self_pairs, fast)
+    return Geometry(kin, contact, limits, env_d, self_d)
+
+
 def check(ctx: CheckContext, m: mjx.Model, stance: Stance, qpos: jax.Array) -> Feasibility:
     """Check one configuration at one stance for one model (see the module docstring).
 
@@ -271,17 +304,10 @@ def check(ctx: CheckContext, m: mjx.Model, stance: Stance, qpos: jax.Array) -> F
         The feasibility verdict with every margin.
     """
     s = ctx.settings
-    kin = kinematics(m, qpos)
-    contact = check_contacts(kin, stance, s.contact_tol_m, s.contact_tol_rad)
-    limits = check_limits(m, qpos, ctx.hinge_ids, ctx.hinge_qpos_adr)
-
-    env_d = pair_distances(m, kin.geom_xpos, kin.geom_xmat, ctx.env_pairs)
-    env_d = jnp.where(intended_pairs(ctx, stance), jnp.inf, env_d)
-    env = _collision(env_d, s.env_clearance_m)
-    box = int(mujoco.mjtGeom.mjGEOM_BOX)
-    fast = {(box, box): box_box_sat} if s.self_box_box == "sat" else None
-    self_d = pair_distances(m, kin.geom_xpos, kin.geom_xmat, ctx.self_pairs, fast)
-    selfc = _collision(self_d, s.self_clearance_m)
+    g = check_geometry(ctx, m, stance, qpos)
+    kin, contact, limits = g.kin, g.contact, g.limits
+    env = _collision(g.env_distance_m, s.env_clearance_m)
+    selfc = _collision(g.self_distance_m, s.self_clearance_m)
 
     problem = stance_equilibrium(ctx, m, kin, stance, contact.point_world_m)
     eq = solve_equilibrium(problem, s.n_edges, s.lp_iters)

@@ -382,6 +382,20 @@ def _inputs_valid(p: EquilibriumProblem) -> jax.Array:
     return jnp.stack(finite).all()
 
 
+def solve_lp(
+    lp: EquilibriumLP, problem: EquilibriumProblem, n_edges: int, settings: IPMSettings
+) -> LPSolution:
+    """Solve ``lp`` (:func:`build_lp` of ``problem``): in standard form when it has no
+    inequality rows, else in inequality form with the torque rows' Gram structure
+    (:func:`gram_operator`). Its variables are ``(μ, s)``: ``t* = 1 - x[n_c * n_edges]``."""
+    K = problem.pos_m.shape[0] * n_edges
+    if lp.G.shape[0] == 0:
+        return solve_standard_form(lp.A, lp.b, lp.c, lp.d, settings)
+    n_g, n_a = problem.grip_cap_n.shape[0], problem.torque_max_nm.shape[0]
+    gram = gram_operator(lp.G, K, n_g, n_a)
+    return solve_inequality_form(lp.A, lp.b, lp.G, lp.h, lp.c, lp.d, settings, gram=gram)
+
+
 def solve_equilibrium(
     problem: EquilibriumProblem,
     n_edges: int = DEFAULT_N_EDGES,
@@ -428,12 +442,7 @@ def solve_equilibrium(
     settings = IPMSettings(iters=iters) if ipm is None else ipm
     n_c = problem.pos_m.shape[0]
     K = n_c * n_edges
-    if lp.G.shape[0] == 0:
-        sol: LPSolution = solve_standard_form(lp.A, lp.b, lp.c, lp.d, settings)
-    else:
-        n_g, n_a = problem.grip_cap_n.shape[0], problem.torque_max_nm.shape[0]
-        gram = gram_operator(lp.G, K, n_g, n_a)
-        sol = solve_inequality_form(lp.A, lp.b, lp.G, lp.h, lp.c, lp.d, settings, gram=gram)
+    sol = solve_lp(lp, problem, n_edges, settings)
     t = 1.0 - sol.x[K]
     lam = sol.x[:K].reshape(n_c, n_edges) + t
     lam = lam * problem.mask[:, None]

@@ -34,19 +34,13 @@ from typing import NamedTuple
 
 import jax
 import jax.numpy as jnp
-import mujoco
 import numpy as np
 from mujoco import mjx
 
-from ladderjax.feasibility.check import CheckContext, intended_pairs, stance_equilibrium
-from ladderjax.feasibility.contact import check_contacts
-from ladderjax.feasibility.distance import box_box_sat
-from ladderjax.feasibility.equilibrium import build_lp, gram_operator
+from ladderjax.feasibility.check import CheckContext, check_geometry, stance_equilibrium
+from ladderjax.feasibility.equilibrium import build_lp, solve_lp
 from ladderjax.feasibility.holds import LIMBS, MAX_CONTACTS, Stance
-from ladderjax.feasibility.kinematics import kinematics
-from ladderjax.feasibility.limits import check_limits
-from ladderjax.feasibility.lp import IPMSettings, solve_inequality_form, solve_standard_form
-from ladderjax.feasibility.pairs import pair_distances
+from ladderjax.feasibility.lp import IPMSettings
 
 N_HANDS = 2
 
@@ -86,27 +80,15 @@ def margin_values(ctx: CheckContext, m: mjx.Model, stance: Stance, qpos: jax.Arr
         The margins; their values equal the check's (``tests/test_sensitivity.py``).
     """
     s = ctx.settings
-    kin = kinematics(m, qpos)
-    contact = check_contacts(kin, stance, s.contact_tol_m, s.contact_tol_rad)
-    limits = check_limits(m, qpos, ctx.hinge_ids, ctx.hinge_qpos_adr)
-    env_d = pair_distances(m, kin.geom_xpos, kin.geom_xmat, ctx.env_pairs)
-    env_d = jnp.where(intended_pairs(ctx, stance), jnp.inf, env_d)
-    box = int(mujoco.mjtGeom.mjGEOM_BOX)
-    fast = {(box, box): box_box_sat} if s.self_box_box == "sat" else None
-    self_d = pair_distances(m, kin.geom_xpos, kin.geom_xmat, ctx.self_pairs, fast)
+    g = check_geometry(ctx, m, stance, qpos)
+    kin, contact, limits, env_d, self_d = g
 
     # The LP exactly as solve_equilibrium builds and solves it.
     problem = stance_equilibrium(ctx, m, kin, stance, contact.point_world_m)
     lp = build_lp(problem, s.n_edges)
-    settings = IPMSettings(iters=s.lp_iters)
     n_c = problem.pos_m.shape[0]
     K = n_c * s.n_edges
-    if lp.G.shape[0] == 0:
-        sol = solve_standard_form(lp.A, lp.b, lp.c, lp.d, settings)
-    else:
-        n_g, n_a = problem.grip_cap_n.shape[0], problem.torque_max_nm.shape[0]
-        gram = gram_operator(lp.G, K, n_g, n_a)
-        sol = solve_inequality_form(lp.A, lp.b, lp.G, lp.h, lp.c, lp.d, settings, gram=gram)
+    sol = solve_lp(lp, problem, s.n_edges, IPMSettings(iters=s.lp_iters))
     t_ipm = 1.0 - sol.x[K]
 
     # Dual route: the Lagrangian at the (fixed) optimum, as a function of the LP's data.
