@@ -41,6 +41,7 @@ from ladderjax.config.design_axes import NAME_PARTS
 from ladderjax.errors import ConfigError, field_error
 from ladderjax.report._figure import new_figure, save_figure
 from ladderjax.report.heatmaps import cell_edges, ladder_axes
+from ladderjax.report.markdown import markdown_table
 from ladderjax.report.results_file import validate_results
 from ladderjax.report.table import VARIANT_COLUMNS, column, variant_order
 from ladderjax.variants.hardware import HardwareVariant, parameter_values
@@ -613,14 +614,6 @@ def least_change_figure(df: pd.DataFrame, solved_in: SolvedIn = "any") -> Figure
 # --- markdown -------------------------------------------------------------------------------
 
 
-def _markdown_table(header: Sequence[str], rows: Sequence[Sequence[object]]) -> list[str]:
-    def cell(v: object) -> str:
-        return str(v).replace("|", "\\|")
-
-    lines = ["| " + " | ".join(map(cell, header)) + " |", "|" + "---|" * len(header)]
-    return lines + ["| " + " | ".join(map(cell, row)) + " |" for row in rows]
-
-
 def least_change_table(df: pd.DataFrame, solved_in: SolvedIn = "any") -> pd.DataFrame:
     """:func:`least_change` of every design axis as one table: a row per ladder (incline,
     then spacing, ascending) with ``incline_deg``, ``rung_spacing_m`` and, per axis, the
@@ -759,7 +752,7 @@ def write_design_maps(
                     *(_least_text(lc, i, j) for lc in changes),
                 ]
             )
-    lines += [*_markdown_table(header, rows), ""]
+    lines += [*markdown_table(header, rows), ""]
     return "\n".join(lines), written
 
 

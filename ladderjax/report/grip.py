@@ -19,6 +19,7 @@ import pandas as pd
 from ladderjax.report._figure import new_figure, save_figure
 from ladderjax.report.failures import FAILURE_NOTE, failure_counts, failure_rows, shown_modes
 from ladderjax.report.heatmaps import cell_edges, ladder_axes
+from ladderjax.report.markdown import markdown_table
 from ladderjax.report.table import (
     GRIP_SETTINGS,
     N_FULL_CYCLE,
@@ -125,16 +126,11 @@ def _count(n: int, total: int) -> str:
     return f"{n}/{total} ({100.0 * n / total:.1f}%)" if total else "0/0"
 
 
-def _table(header: list[str], rows: list[list[object]]) -> list[str]:
-    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    return lines + ["| " + " | ".join(str(v).replace("|", "\\|") for v in r) + " |" for r in rows]
-
-
 def grip_markdown(df: pd.DataFrame, images: bool = True) -> list[str]:
     """The section "Planned vs completed per grip setting" (lines, ending with a blank one) of
     a validated table with the grip columns; ``images`` links :data:`GRIP_HEATMAP_PNG`."""
     lines = ["## Planned vs completed per grip setting", ""]
-    lines += _table(
+    lines += markdown_table(
         [
             "variant",
             "grip",
@@ -174,7 +170,7 @@ def grip_markdown(df: pd.DataFrame, images: bool = True) -> list[str]:
     def nm(v: float) -> str:
         return "-" if not np.isfinite(v) else f"{v:.3g}"
 
-    lines += _table(
+    lines += markdown_table(
         ["variant", "runs searched", "found", "failing at the top", "median (N m)", "max (N m)"],
         [
             [
@@ -213,7 +209,7 @@ def grip_failure_markdown(df: pd.DataFrame) -> list[str]:
     order = {v: i for i, v in enumerate(variant_order(df))}
     rows.sort(key=lambda r: order[str(r[0])])  # variant-major, grips in GRIP_SETTINGS order
     lines = ["### First failure modes per grip setting", ""]
-    lines += _table(["variant", "grip", "runs rolled out", *modes], rows)
+    lines += markdown_table(["variant", "grip", "runs rolled out", *modes], rows)
     return [*lines, "", FAILURE_NOTE, ""]
 
 

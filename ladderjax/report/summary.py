@@ -26,6 +26,7 @@ from ladderjax.report.drilldown import runs_markdown
 from ladderjax.report.failures import FAILURE_NOTE, failure_counts, failure_rows, shown_modes
 from ladderjax.report.grip import GRIP_HEATMAP_PNG, grip_markdown, plot_grip_heatmap
 from ladderjax.report.heatmaps import plot_heatmaps
+from ladderjax.report.markdown import markdown_table
 from ladderjax.report.results_file import read_results, validate_results
 from ladderjax.report.table import (
     N_FULL_CYCLE,
@@ -147,12 +148,7 @@ def summary_table(df: pd.DataFrame) -> pd.DataFrame:
 
 
 def _markdown_table(header: Sequence[str], rows: Sequence[Sequence[object]]) -> str:
-    def cell(v: object) -> str:
-        return str(v).replace("|", "\\|")
-
-    lines = ["| " + " | ".join(map(cell, header)) + " |", "|" + "---|" * len(header)]
-    lines += ["| " + " | ".join(map(cell, row)) + " |" for row in rows]
-    return "\n".join(lines)
+    return "\n".join(markdown_table(header, rows))
 
 
 def _count(n: int, total: int) -> str:
