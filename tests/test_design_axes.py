@@ -475,6 +475,27 @@ def test_resolved_config_records_the_axes(tmp_path: Path) -> None:
     assert [v["name"] for v in hardware["variants"]] == list(cfg.names)
 
 
+def test_sweep_record_names_the_design_axes() -> None:
+    """A sweep's resolved config records the axes its hardware file expands (beside the files
+    and the execution), and none for a file that lists every variant."""
+    from ladderjax.planner.settings import PlannerSettings
+    from ladderjax.sweep import Execution, SweepFiles
+    from ladderjax.sweep.launch import run_record
+    from ladderjax.sweep.spec import load_sweep
+
+    grid = ROOT / "sweeps" / "default.yaml"
+    spec = load_sweep(EXAMPLE, grid, None, [0], PlannerSettings())
+    record = run_record(SweepFiles(EXAMPLE, grid), Execution(), spec)
+    assert record["design_axes"] == [
+        {"field": "leg_pitch_extra_deg", "values": [0.0, 5.0, 10.0, 15.0, 20.0]},
+        {"field": "shin_thickness_delta_m", "values": [0.0, -0.01, -0.02, -0.03]},
+    ]
+    assert record["variants_file"] == EXAMPLE and "execution" in record
+    listed = ROOT / "configs" / "hardware.yaml"
+    record = run_record(SweepFiles(listed, grid), Execution(), spec)
+    assert "design_axes" not in record
+
+
 @pytest.mark.slow
 def test_design_variants_stack_into_one_model() -> None:
     from ladderjax.ladder.spec import LadderSpec

@@ -27,6 +27,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import NamedTuple
 
+from ladderjax.config import load_hardware
 from ladderjax.errors import ConfigError, LadderjaxError, field_error
 from ladderjax.sweep.continuous import ContinuousExecutor
 from ladderjax.sweep.devices import cpu_cores, select_devices
@@ -66,6 +67,23 @@ class SweepStart(NamedTuple):
     spec: SweepSpec
     out: Path
     where: str
+
+
+def run_record(
+    files: SweepFiles | None, execution: Execution, spec: SweepSpec
+) -> dict[str, object]:
+    """What a sweep's resolved config records beside its inputs (not compared on resume): the
+    input files, the design axes the hardware file expands into variants (``design_axes``:
+    each axis' field and values, what the design maps are drawn over; absent where every
+    variant is listed) and :func:`execution_record`."""
+    record: dict[str, object] = {}
+    if files is not None:
+        record = {"variants_file": files.variants, "ladders_file": files.ladders}
+        axes = load_hardware(files.variants).axes
+        if axes:
+            record["design_axes"] = [{"field": a.field, "values": list(a.values)} for a in axes]
+    record["execution"] = execution_record(execution, spec)
+    return record
 
 
 def configure_jax(platform: Platform | None) -> None:
@@ -158,10 +176,7 @@ def launch_sweep(
     else:
         executor = RayExecutor(spec, out, execution, planner)  # a missing Ray: one line, here
         where = f"Ray ({execution.address or 'local instance'})"
-    record: dict[str, object] = {}
-    if files is not None:
-        record = {"variants_file": files.variants, "ladders_file": files.ladders}
-    record["execution"] = execution_record(execution, spec)
+    record = run_record(files, execution, spec)
     if started is not None:
         started(SweepStart(spec, Path(out), where))
     return drive(spec, out, executor, execution.chunk, resume, record, progress)
