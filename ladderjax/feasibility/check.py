@@ -33,6 +33,7 @@ import mujoco
 import numpy as np
 from mujoco import mjx
 
+from ladderjax.feasibility.broad_phase import pruned_distances, verdict_is_exact
 from ladderjax.feasibility.contact import ContactCheck, check_contacts
 from ladderjax.feasibility.distance import box_box_sat
 from ladderjax.feasibility.equilibrium import (
@@ -267,6 +268,8 @@ class Geometry(NamedTuple):
         limits: The joint limits checked.
         env_distance_m: (n_env,) robot-environment pair distances (intended pairs: +inf).
         self_distance_m: (n_self,) robot-robot pair distances.
+        exact: () bool, the distances give the exact collision verdicts (always, unless
+            ``pruned``: see :func:`check_geometry`).
     """
 
     kin: Kinematics
@@ -274,21 +277,43 @@ class Geometry(NamedTuple):
     limits: LimitCheck
     env_distance_m: jax.Array
     self_distance_m: jax.Array
+    exact: jax.Array
 
 
-def check_geometry(ctx: CheckContext, m: mjx.Model, stance: Stance, qpos: jax.Array) -> Geometry:
+def check_geometry(
+    ctx: CheckContext, m: mjx.Model, stance: Stance, qpos: jax.Array, pruned: bool = False
+) -> Geometry:
     """Kinematics, contacts, joint limits and every checked pair distance of one sample: what
-    :func:`check` and the sensitivities (:mod:`ladderjax.sensitivity.margins`) both start from."""
+    :func:`check` and the sensitivities (:mod:`ladderjax.sensitivity.margins`) both start from.
+
+    With ``pruned``, the distances come from the broad phase
+    (:func:`ladderjax.feasibility.broad_phase.pruned_distances`: exact only for the pairs their
+    bounding capsules cannot clear, lower bounds for the others), and ``exact`` says whether
+    they give the exact collision verdicts and, where one fails, its margin and worst pair
+    (:func:`~ladderjax.feasibility.broad_phase.verdict_is_exact`). A separating-axis box-box
+    value is exact only in its sign, so with ``self_box_box = "sat"`` and a positive self
+    clearance the self pairs are all computed exactly."""
     s = ctx.settings
     kin = kinematics(m, qpos)
     contact = check_contacts(kin, stance, s.contact_tol_m, s.contact_tol_rad)
     limits = check_limits(m, qpos, ctx.hinge_ids, ctx.hinge_qpos_adr)
-    env_d = pair_distances(m, kin.geom_xpos, kin.geom_xmat, ctx.env_pairs)
-    env_d = jnp.where(intended_pairs(ctx, stance), jnp.inf, env_d)
+    intended = intended_pairs(ctx, stance)
     box = int(mujoco.mjtGeom.mjGEOM_BOX)
-    fast = {(box, box): box_box_sat} if s.self_box_box == "sat" else None
-    self_d = pair_distances(m, kin.geom_xpos, kin.geom_xmat, ctx.self_pairs, fast)
-    return Geometry(kin, contact, limits, env_d, self_d)
+    sat = s.self_box_box == "sat"
+    fast = {(box, box): box_box_sat} if sat else None
+    exact = jnp.asarray(True)
+    xpos, xmat = kin.geom_xpos, kin.geom_xmat
+    if pruned:
+        env_d, env_exact = pruned_distances(m, xpos, xmat, ctx.env_pairs, skip=intended)
+        exact &= verdict_is_exact(env_d, env_exact, s.env_clearance_m)
+    else:
+        env_d = jnp.where(intended, jnp.inf, pair_distances(m, xpos, xmat, ctx.env_pairs))
+    if pruned and not (sat and s.self_clearance_m > 0.0):
+        self_d, self_exact = pruned_distances(m, xpos, xmat, ctx.self_pairs, fast)
+        exact &= verdict_is_exact(self_d, self_exact, s.self_clearance_m)
+    else:
+        self_d = pair_distances(m, xpos, xmat, ctx.self_pairs, fast)
+    return Geometry(kin, contact, limits, env_d, self_d, exact)
 
 
 def check(ctx: CheckContext, m: mjx.Model, stance: Stance, qpos: jax.Array) -> Feasibility:
@@ -303,8 +328,55 @@ def check(ctx: CheckContext, m: mjx.Model, stance: Stance, qpos: jax.Array) -> F
     Returns:
         The feasibility verdict with every margin.
     """
+    return _assess(ctx, m, stance, qpos, check_geometry(ctx, m, stance, qpos))
+
+
+def check_pruned(
+    ctx: CheckContext, m: mjx.Model, stance: Stance, qpos: jax.Array
+) -> tuple[Feasibility, jax.Array]:
+    """:func:`check` with the broad phase (:func:`check_geometry` with ``pruned``): the same
+    verdict, reason and failing pair wherever the returned ``exact`` () is true; the collision
+    margins and worst pairs of a sample that clears them may differ (lower bounds of some
+    pairs), and the distance arrays hold bounds for the skipped pairs. Where ``exact`` is false
+    the caller must use :func:`check` (the planner's engine does, for the whole batch)."""
+    g = check_geometry(ctx, m, stance, qpos, pruned=True)
+    return _assess(ctx, m, stance, qpos, g), g.exact
+
+
+def check_batch(
+    ctx: CheckContext,
+    m: mjx.Model,
+    stance: Stance,
+    qpos: jax.Array,
+    model_in_axes: object = None,
+) -> tuple[Feasibility, jax.Array]:
+    """The check of a batch (leading axis of ``stance`` and ``qpos``, and of ``m`` where
+    ``model_in_axes`` says so) through the broad phase (:func:`check_pruned`); where any
+    sample's verdict is not exact, the whole batch again with every exact distance
+    (:func:`check`). The condition is one scalar for the batch, so one branch runs.
+
+    Returns:
+        The batch's :class:`Feasibility` (verdicts, reasons and failing pairs those of
+        :func:`check`) and ``settled`` (): the broad phase settled the batch.
+    """
+
+    def vmapped(fn):
+        return jax.vmap(fn, in_axes=(model_in_axes, 0, 0))(m, stance, qpos)
+
+    pruned, exact = vmapped(lambda mm, st, q: check_pruned(ctx, mm, st, q))
+    settled = jnp.all(exact)
+    out = jax.lax.cond(
+        settled, lambda: pruned, lambda: vmapped(lambda mm, st, q: check(ctx, mm, st, q))
+    )
+    return out, settled
+
+
+def _assess(
+    ctx: CheckContext, m: mjx.Model, stance: Stance, qpos: jax.Array, g: Geometry
+) -> Feasibility:
+    """The verdict of one sample from its geometry: collisions, the equilibrium LP, the first
+    failing constraint."""
     s = ctx.settings
-    g = check_geometry(ctx, m, stance, qpos)
     kin, contact, limits = g.kin, g.contact, g.limits
     env = _collision(g.env_distance_m, s.env_clearance_m)
     selfc = _collision(g.self_distance_m, s.self_clearance_m)

@@ -31,7 +31,7 @@ import jax.numpy as jnp
 import numpy as np
 from mujoco import mjx
 
-from ladderjax.feasibility.check import CheckContext, Reason, check
+from ladderjax.feasibility.check import CheckContext, Feasibility, Reason, check, check_batch
 from ladderjax.planner.ik import IKContext, IKWeights, solve_ik
 from ladderjax.planner.protocol import Request, Response, also_tuple, com_shift, rows, take
 from ladderjax.sharding import axis_mesh, replicated_and_split
@@ -79,6 +79,10 @@ class Engine:
         retract_iters: Iterations of the retraction.
         devices: Local devices to shard each call's samples over (``None`` or one device:
             JAX's default device, unsharded).
+        broad_phase: Check through the broad phase
+            (:func:`ladderjax.feasibility.check.check_batch`: the same verdicts, exact pair
+            distances only where bounds cannot clear a pair). Off by default until it is
+            measured faster where the engine runs (benchmarks/feasibility.py).
     """
 
     stacked: StackedModel
@@ -89,6 +93,7 @@ class Engine:
     retract_weights: IKWeights = RETRACT_WEIGHTS
     retract_iters: int = 12
     devices: tuple[Device, ...] | None = None
+    broad_phase: bool = False
 
     def __post_init__(self) -> None:
         stacked, ctx, ictx = self.stacked, self.ctx, self.ictx
@@ -110,8 +115,7 @@ class Engine:
             n = self.retract_iters
             return solve_ik(ictx, m, st, goal, q0, qp, wr, n, scale, shift, com_scale)
 
-        def check_one(m, st, q):
-            f = check(ctx, m, st, q)
+        def outputs(f: Feasibility) -> tuple[jax.Array, ...]:
             return (
                 f.feasible,
                 f.reason,
@@ -121,12 +125,25 @@ class Engine:
                 f.equilibrium.joint_torque_nm,
             )
 
-        def batched(fn, n_rows, n_static=0):
+        def check_rows(m, st, q):
+            if not self.broad_phase:
+                f = jax.vmap(lambda mm, s, qq: check(ctx, mm, s, qq), in_axes=(axes, 0, 0))(
+                    m, st, q
+                )
+                return (*outputs(f), jnp.zeros(f.feasible.shape, dtype=bool))
+            # The broad phase, exact distances for a batch it cannot settle (check_batch).
+            f, settled = check_batch(ctx, m, st, q, axes)
+            return (*outputs(f), jnp.broadcast_to(settled, f.feasible.shape))
+
+        def batched(fn, n_rows, n_static=0, whole_batch=False):
             # The stacked model is an argument, not a constant closed over: the compiled
             # programs then depend on the grid's shape only (the persistent cache serves every
-            # grid of that size, and no model data is baked into them).
+            # grid of that size, and no model data is baked into them). ``whole_batch``: ``fn``
+            # takes the batch itself (it vmaps inside).
             def run(model, lane, *args):
                 m = _gather(StackedModel(model, axes, stacked.size), lane)
+                if whole_batch:
+                    return fn(m, *args)
                 in_axes = (axes, *([0] * n_rows), *([None] * n_static))
                 return jax.vmap(fn, in_axes=in_axes)(m, *args)
 
@@ -145,8 +162,12 @@ class Engine:
         self._ik = batched(ik_one, n_rows=5, n_static=3)
         self._ik_plain = batched(ik_plain_one, n_rows=5, n_static=3)
         self._retract = batched(retract_one, n_rows=5, n_static=2)
-        self._check = batched(check_one, n_rows=2)
+        self._check = batched(check_rows, n_rows=2, whole_batch=True)
         self.calls = 0
+        self.checks = 0
+        # Checked samples with every exact distance (without the broad phase, or in a batch it
+        # could not settle).
+        self.checks_exact = 0
         self.samples = 0
         self.seconds = 0.0
 
@@ -169,6 +190,13 @@ class Engine:
             self.calls += 1
         return [np.concatenate(parts) for parts in zip(*outs, strict=True)]
 
+    def _checked(self, k: int, lane, stance, q) -> list[np.ndarray]:
+        """The check of ``k`` rows (broad phase, exact where it cannot settle a batch)."""
+        *out, settled = self._chunks(self._check, k, lane, stance, q)
+        self.checks += k
+        self.checks_exact += int(np.count_nonzero(~settled))
+        return out
+
     def _check_both(self, lane, stance, also, q) -> tuple[np.ndarray, ...]:
         """Check at ``stance`` and every stance of ``also``: feasible at all of them; the
         reason and worst element of the first that fails; margin, forces and torques at
@@ -177,15 +205,13 @@ class Engine:
         extra = also_tuple(also)
         n = 1 + len(extra)
         if n == 1:
-            feas, reason, worst, margin, forces, torques = self._chunks(
-                self._check, k, lane, stance, q
-            )
+            feas, reason, worst, margin, forces, torques = self._checked(k, lane, stance, q)
             failed = np.where(feas, -1, 0)
             return feas, reason, worst, margin, forces.reshape(k, -1, 3), torques, failed
         all_lane = np.concatenate([lane] * n)
         every = jax.tree_util.tree_map(lambda *a: np.concatenate(a), stance, *extra)
-        feas, reason, worst, margin, forces, torques = self._chunks(
-            self._check, n * k, all_lane, every, np.concatenate([q] * n)
+        feas, reason, worst, margin, forces, torques = self._checked(
+            n * k, all_lane, every, np.concatenate([q] * n)
         )
         feas_by = feas.reshape(n, k)
         ok = np.asarray(feas_by.all(axis=0))
