@@ -15,6 +15,10 @@
   planned for real once per session, on one grid planner that the tests planning that grid
   for real in this process share (its engine traced and compiled once); the tests of the
   driver's mechanics plan with the reference's saved plans (``sweep_inputs.StoredPlans``).
+- With pytest-xdist (``make test`` runs ``-n 2 --dist loadgroup``), each test file runs whole on
+  one worker (its module fixtures, compiled programs among them, are built once), and the
+  files sharing the reference sweep run on the same worker (:data:`SHARED_GROUPS`), so no
+  session fixture is built twice.
 """
 
 from __future__ import annotations
@@ -41,6 +45,19 @@ jax.config.update("jax_enable_x64", True)
 
 SEED_STORE = Path(__file__).parent / "data" / "seeds"
 UPDATE_VAR = "LADDERJAX_TEST_SEEDS"
+# Test files that share a session fixture costing minutes, run on one xdist worker together.
+SHARED_GROUPS = {"test_sweep": "reference_sweep", "test_scaleout": "reference_sweep"}
+# The longest files first (``--durations`` of the suite), so that no worker starts one of them
+# while the other has nothing left to run; the rest keep their order.
+LONGEST_FIRST = (
+    "test_scaleout",
+    "test_sweep",
+    "test_plan_checks",
+    "test_planner_search",
+    "test_physics",
+    "test_planner",
+    "test_sensitivity",
+)
 # The session's seed folder (for the terminal summary, which runs after the fixture's teardown).
 _SESSION_SEEDS: list[Path] = []
 
@@ -105,6 +122,16 @@ def reference_sweep(
         planner=reference_planner,
     )
     return out
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """One xdist group per test file (:data:`SHARED_GROUPS` joins files; a no-op without
+    ``--dist loadgroup``), the files of :data:`LONGEST_FIRST` first."""
+    rank = {stem: i for i, stem in enumerate(LONGEST_FIRST)}
+    items.sort(key=lambda item: rank.get(item.path.stem, len(rank)))  # stable
+    for item in items:
+        stem = item.path.stem
+        item.add_marker(pytest.mark.xdist_group(SHARED_GROUPS.get(stem, stem)))
 
 
 def pytest_terminal_summary(terminalreporter, exitstatus, config) -> None:
