@@ -81,7 +81,8 @@ def margin_values(ctx: CheckContext, m: mjx.Model, stance: Stance, qpos: jax.Arr
     """
     s = ctx.settings
     g = check_geometry(ctx, m, stance, qpos)
-    kin, contact, limits, env_d, self_d = g
+    kin, contact, limits = g.kin, g.contact, g.limits
+    env_d, self_d = g.env_distance_m, g.self_distance_m
 
     # The LP exactly as solve_equilibrium builds and solves it.
     problem = stance_equilibrium(ctx, m, kin, stance, contact.point_world_m)
