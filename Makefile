@@ -13,7 +13,7 @@ run: $(VENV)/.installed-run
 	$(BIN)/ladderjax report runs/default
 
 test: $(VENV)/.installed-test
-	$(BIN)/pytest -q -n 2 --dist loadgroup --durations=20
+	$(BIN)/pytest -q --durations=20
 
 # Regenerate the seed sets the suite reads from tests/data/seeds (after an edit of the seed code;
 # tests/conftest.py): the suite runs once writing the entries it uses there. The default sweep's
