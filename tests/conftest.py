@@ -16,9 +16,9 @@
   for real in this process share (its engine traced and compiled once); the tests of the
   driver's mechanics plan with the reference's saved plans (``sweep_inputs.StoredPlans``).
 - With pytest-xdist (``pytest -n 2 --dist loadgroup``; ``make test`` runs one process), each
-  test file runs whole on one worker (its module fixtures, compiled programs among them, are built once), and the
-  files sharing the reference sweep run on the same worker (:data:`SHARED_GROUPS`), so no
-  session fixture is built twice.
+  test file runs whole on one worker (its module fixtures, compiled programs among them, are
+  built once), and the files sharing the reference sweep run on the same worker
+  (:data:`SHARED_GROUPS`), so no session fixture is built twice.
 """
 
 from __future__ import annotations
