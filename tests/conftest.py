@@ -126,9 +126,10 @@ def reference_sweep(
 
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
     """One xdist group per test file (:data:`SHARED_GROUPS` joins files; a no-op without
-    ``--dist loadgroup``), the files of :data:`LONGEST_FIRST` first."""
-    rank = {stem: i for i, stem in enumerate(LONGEST_FIRST)}
-    items.sort(key=lambda item: rank.get(item.path.stem, len(rank)))  # stable
+    ``--dist loadgroup``), and on xdist workers the files of :data:`LONGEST_FIRST` first."""
+    if hasattr(config, "workerinput"):  # an xdist worker; one process keeps the file order
+        rank = {stem: i for i, stem in enumerate(LONGEST_FIRST)}
+        items.sort(key=lambda item: rank.get(item.path.stem, len(rank)))  # stable
     for item in items:
         stem = item.path.stem
         item.add_marker(pytest.mark.xdist_group(SHARED_GROUPS.get(stem, stem)))
