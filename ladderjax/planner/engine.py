@@ -125,15 +125,14 @@ class Engine:
                 f.equilibrium.joint_torque_nm,
             )
 
-        def check_rows(m, st, q):
-            if not self.broad_phase:
-                f = jax.vmap(lambda mm, s, qq: check(ctx, mm, s, qq), in_axes=(axes, 0, 0))(
-                    m, st, q
-                )
-                return (*outputs(f), jnp.zeros(f.feasible.shape, dtype=bool))
-            # The broad phase, exact distances for a batch it cannot settle (check_batch).
-            f, settled = check_batch(ctx, m, st, q, axes)
-            return (*outputs(f), jnp.broadcast_to(settled, f.feasible.shape))
+        def check_one(m, st, q):
+            return outputs(check(ctx, m, st, q))
+
+        def check_broad(m, st, q):
+            # The broad phase; the batch again with every exact distance where it cannot
+            # settle it (check_batch).
+            f, _ = check_batch(ctx, m, st, q, axes)
+            return outputs(f)
 
         def batched(fn, n_rows, n_static=0, whole_batch=False):
             # The stacked model is an argument, not a constant closed over: the compiled
@@ -162,12 +161,11 @@ class Engine:
         self._ik = batched(ik_one, n_rows=5, n_static=3)
         self._ik_plain = batched(ik_plain_one, n_rows=5, n_static=3)
         self._retract = batched(retract_one, n_rows=5, n_static=2)
-        self._check = batched(check_rows, n_rows=2, whole_batch=True)
+        if self.broad_phase:
+            self._check = batched(check_broad, n_rows=2, whole_batch=True)
+        else:
+            self._check = batched(check_one, n_rows=2)
         self.calls = 0
-        self.checks = 0
-        # Checked samples with every exact distance (without the broad phase, or in a batch it
-        # could not settle).
-        self.checks_exact = 0
         self.samples = 0
         self.seconds = 0.0
 
@@ -190,13 +188,6 @@ class Engine:
             self.calls += 1
         return [np.concatenate(parts) for parts in zip(*outs, strict=True)]
 
-    def _checked(self, k: int, lane, stance, q) -> list[np.ndarray]:
-        """The check of ``k`` rows (broad phase, exact where it cannot settle a batch)."""
-        *out, settled = self._chunks(self._check, k, lane, stance, q)
-        self.checks += k
-        self.checks_exact += int(np.count_nonzero(~settled))
-        return out
-
     def _check_both(self, lane, stance, also, q) -> tuple[np.ndarray, ...]:
         """Check at ``stance`` and every stance of ``also``: feasible at all of them; the
         reason and worst element of the first that fails; margin, forces and torques at
@@ -205,13 +196,15 @@ class Engine:
         extra = also_tuple(also)
         n = 1 + len(extra)
         if n == 1:
-            feas, reason, worst, margin, forces, torques = self._checked(k, lane, stance, q)
+            feas, reason, worst, margin, forces, torques = self._chunks(
+                self._check, k, lane, stance, q
+            )
             failed = np.where(feas, -1, 0)
             return feas, reason, worst, margin, forces.reshape(k, -1, 3), torques, failed
         all_lane = np.concatenate([lane] * n)
         every = jax.tree_util.tree_map(lambda *a: np.concatenate(a), stance, *extra)
-        feas, reason, worst, margin, forces, torques = self._checked(
-            n * k, all_lane, every, np.concatenate([q] * n)
+        feas, reason, worst, margin, forces, torques = self._chunks(
+            self._check, n * k, all_lane, every, np.concatenate([q] * n)
         )
         feas_by = feas.reshape(n, k)
         ok = np.asarray(feas_by.all(axis=0))
