@@ -2,7 +2,7 @@
 # The benchmark tables of issues 20 and 21 in one device call, each GPU figure beside its host-CPU
 # baseline from the same call. Run on the device machine from the repo root (carry .whl):
 #
-#   STEPS="feas_gpu feas_big feas_cpu physics planner" bash benchmarks/gpu_tables.sh
+#   STEPS="feas_gpu engine engine_all" bash benchmarks/gpu_tables.sh
 #
 # Steps (each under its own timeout, its output in $OUT/<step>.txt as it goes):
 #   feas_gpu   benchmarks/feasibility.py on the GPU, batches 4096..65536, stages at 65536
@@ -12,11 +12,17 @@
 #              the plans of docs/default_sweep_s16 replicated to 1344 lanes, and their agreement
 #   planner    benchmarks/planner.py: the same problems sequential on the host CPU, then
 #              continuous-batched on the GPU, the same budget (PLANNER_ARGS)
+#   engine     benchmarks/planner_engine.py on the GPU at ENGINE_BATCHES (IK, retraction over the
+#              candidate pairs, check at two stances); engine_all the same with the retraction
+#              over every pair by autodiff (the reference); engine_cpu the first on the host CPU
 set -u
 export PYTHONUNBUFFERED=1 XLA_PYTHON_CLIENT_PREALLOCATE=false
+# Compiled programs outlive a call on a warm machine.
+export JAX_COMPILATION_CACHE_DIR=${JAX_COMPILATION_CACHE_DIR:-/tmp/jaxcache}
 OUT=${OUT:-/tmp/out}
-STEPS=${STEPS:-feas_gpu feas_big feas_cpu physics planner}
+STEPS=${STEPS:-feas_gpu feas_big feas_cpu physics planner engine engine_all engine_cpu}
 PLANNER_ARGS=${PLANNER_ARGS:---ladders 2 --variants 2 --samples 50 --max-attempts 2 --batch 2400}
+ENGINE_BATCHES=${ENGINE_BATCHES:-2400}
 mkdir -p "$OUT"
 start=$(date +%s)
 if [ ! -d /tmp/site/mujoco ]; then
@@ -52,5 +58,10 @@ step planner 180 env JAX_PLATFORMS=cpu python3 benchmarks/planner.py $PLANNER_AR
 # shellcheck disable=SC2086
 step planner 180 python3 benchmarks/planner.py $PLANNER_ARGS --modes continuous --window 4 \
     --details --out "$OUT/planner_gpu_table.txt"
+step engine 300 python3 benchmarks/planner_engine.py "$OUT/engine_table.txt" "$ENGINE_BATCHES" retract
+step engine_all 300 python3 benchmarks/planner_engine.py "$OUT/engine_all_table.txt" \
+    "$ENGINE_BATCHES" retract-all
+step engine_cpu 300 env JAX_PLATFORMS=cpu python3 benchmarks/planner_engine.py \
+    "$OUT/engine_cpu_table.txt" 256 retract
 echo "ended at +$(($(date +%s) - start)) s" >>"$OUT/machine.txt"
 exit 0

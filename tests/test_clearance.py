@@ -14,7 +14,11 @@ pairs of every type count):
   penetration when they overlap, a lower bound of the distance when apart); intended pairs
   never count;
 - the residuals' Jacobian over the IK's unknowns equals central finite differences of the
-  residuals (the unknowns moved by ``ik.integrate``, the candidate set held fixed).
+  residuals (the unknowns moved by ``ik.integrate``, the candidate set held fixed);
+- the retraction's penetration over the candidate pairs (``ik.penetration_and_gradient``)
+  equals ``ik.penetration`` over every pair, and its gradient the autodiff gradient of that
+  (through ``ik.integrate``, kinematics and all 5390 distances), where no group has more
+  penetrating pairs than candidates.
 """
 
 from __future__ import annotations
@@ -32,7 +36,9 @@ from ladderjax.feasibility.pairs import GeomPairs
 from ladderjax.ladder.spec import LadderSpec
 from ladderjax.models.scene import scene_spec
 from ladderjax.planner import clearance as clr
-from ladderjax.planner.ik import integrate, make_ik_context
+from ladderjax.planner.engine import RETRACT_WEIGHTS
+from ladderjax.planner.holdspec import free_stance
+from ladderjax.planner.ik import integrate, make_ik_context, penetration, penetration_and_gradient
 
 LADDER = LadderSpec(incline_deg=75.0, rung_spacing_m=0.25)
 ENV_MARGIN_M, SELF_MARGIN_M = 0.05, 0.02
@@ -206,3 +212,32 @@ def test_jacobian_equals_finite_differences(scene, candidates) -> None:
     live = np.asarray(r0) > 1e-4  # clear of the margin's kink
     assert live.sum() >= 3
     np.testing.assert_allclose(np.asarray(jac)[live], fd[live], atol=1e-5)
+
+
+def test_retraction_penetration_equals_every_pairs(scene, candidates) -> None:
+    clearance_m = RETRACT_WEIGHTS.clearance_m
+    stance = free_stance()  # nothing intended, as ``scene.intended``
+    # Every pair inside the clearance must be a candidate for the two to agree.
+    for pairs, cand in (
+        (scene.cctx.env_pairs, candidates.env),
+        (scene.cctx.self_pairs, candidates.self),
+    ):
+        inside = scene.c_distances(pairs, 0.1) < clearance_m
+        assert set(np.flatnonzero(inside)) <= set(cand.tolist())
+    cand = clr.Candidates(jnp.asarray(candidates.env), jnp.asarray(candidates.self))
+    q = jnp.asarray(scene.q)
+    pen, grad = jax.jit(
+        lambda q: penetration_and_gradient(
+            scene.ictx, scene.mj, scene.data(q), stance, cand, K, clearance_m, True
+        )
+    )(q)
+    ref, ref_grad = jax.jit(
+        jax.value_and_grad(
+            lambda dx: penetration(
+                scene.ictx, scene.mj, stance, integrate(scene.ictx, q, dx), clearance_m, True
+            )
+        )
+    )(jnp.zeros(scene.cctx.dof.size))
+    assert float(ref) > 1e-6  # some pairs penetrate the clearance
+    np.testing.assert_allclose(float(pen), float(ref), rtol=1e-10)
+    np.testing.assert_allclose(np.asarray(grad), np.asarray(ref_grad), rtol=1e-7, atol=1e-9)

@@ -41,8 +41,9 @@ if TYPE_CHECKING:
     from jaxlib._jax import Device  # jax.Device, as a type
 
 DEFAULT_WEIGHTS = IKWeights(polish_iters=4, clearance=10.0)
-# Retraction: full Gauss-Newton steps on the penetration of environment and self pairs.
-RETRACT_WEIGHTS = IKWeights(collision=1.0, collision_self=True, polish_iters=4)
+# Retraction: full Gauss-Newton steps on the penetration of environment and self pairs (over
+# the candidate pairs, refreshed every 4 of its 12 iterations).
+RETRACT_WEIGHTS = IKWeights(collision=1.0, collision_self=True, polish_iters=4, clearance_refresh=4)
 # The mesh axis the sample (batch) axis is sharded over.
 BATCH_AXIS = "batch"
 

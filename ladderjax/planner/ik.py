@@ -7,10 +7,13 @@ limb's waypoint), and the body joints stay near ``q_prior`` (posture regularizat
 of the model's variant are enforced by projection after every step (projected LM). With a
 collision gain, a configuration that penetrates (``P = sum relu(c - d)^2`` over every checked
 geom pair, environment and self, except the pairs the stance intends) takes a Gauss-Newton step
-on P instead, along P's gradient (JAX autodiff through kinematics and the exact signed
-distances) projected onto the null space of the contact Jacobian, and the LM steps again once
-it is clear: the retraction step of the paper's Algorithm 1 (like Iterative Constraint
-Enforcement).
+on P instead, along P's gradient projected onto the null space of the contact Jacobian, and the
+LM steps again once it is clear: the retraction step of the paper's Algorithm 1 (like Iterative
+Constraint Enforcement). P and its gradient come from the clearance residuals of the candidate
+pairs (:mod:`ladderjax.planner.clearance`: the closest pairs of each type group, refreshed every
+few iterations, their distance gradients chained through the geoms' Jacobians), which equal
+:func:`penetration` and its autodiff gradient wherever every penetrating pair is a candidate, at
+a small fraction of the cost of differentiating all 5390 pair distances.
 
 The unknowns are the floating base (6 dofs: world linear, body-frame angular, as MuJoCo's free
 joint velocity) and the 27 body joints; the fingers keep their values. Pure and written for one
@@ -30,7 +33,7 @@ from mujoco import mjx
 
 from ladderjax.feasibility.check import CheckContext, intended_pairs
 from ladderjax.feasibility.contact import axes_world, points_world
-from ladderjax.feasibility.distance import box_box_sat
+from ladderjax.feasibility.distance import BOX, box_box_sat
 from ladderjax.feasibility.holds import MAX_CONTACTS, Stance
 from ladderjax.feasibility.pairs import pair_distances, subtree_bodies
 from ladderjax.planner import clearance as clr
@@ -39,6 +42,9 @@ from ladderjax.robot.names import BODY_JOINTS, ROOT_JOINT
 
 N_ROOT_DOF = 6
 LIMIT_INSET_RAD = 1e-3  # the IK keeps joints this far inside their ranges
+# Box-box pairs by their separating-axis value (exact sign and penetration), as the clearance
+# residuals evaluate them.
+_BOX_SAT = {(BOX, BOX): box_box_sat}
 
 
 @dataclass(frozen=True, eq=False)
@@ -95,6 +101,9 @@ class IKWeights(NamedTuple):
         collision: Gain of the retraction step (0: plain IK; 1: a full Gauss-Newton step on the
             penetration; while penetrating, the retraction replaces the LM step).
         collision_self: Include the self pairs in the penetration residual.
+        collision_all_pairs: The retraction's penetration and gradient over every checked pair
+            by autodiff through kinematics and the distances (the reference the candidate
+            pairs are tested against, many times the cost) instead of over the candidate pairs.
         clearance_m: Distance the collision residual pushes pairs apart to.
         damping: LM damping added to the normal equations' diagonal.
         max_step: Largest step (2-norm over the IK's unknowns) per iteration.
@@ -119,6 +128,7 @@ class IKWeights(NamedTuple):
     com: float = 0.3
     collision: float = 0.0
     collision_self: bool = False
+    collision_all_pairs: bool = False
     clearance_m: float = 0.004
     damping: float = 1e-3
     max_step: float = 0.25
@@ -222,19 +232,38 @@ def penetration(
     with_self: bool = False,
 ) -> jax.Array:
     """``sum relu(clearance - d)^2`` over the checked environment pairs (intended pairs of
-    ``stance`` skipped) and, with ``with_self``, the self pairs (4x the cost: the retraction
-    leaves them out by default, self collisions are rare near the seeds)."""
+    ``stance`` skipped) and, with ``with_self``, the self pairs (4x the cost), box-box pairs by
+    their separating-axis value: the definition of what the retraction drives to zero
+    (:func:`penetration_and_gradient` evaluates it over the candidate pairs)."""
     d = mjx.kinematics(m, mjx.make_data(m).replace(qpos=qpos))
     ctx = ictx.check
-    env = pair_distances(m, d.geom_xpos, d.geom_xmat, ctx.env_pairs)
+    env = pair_distances(m, d.geom_xpos, d.geom_xmat, ctx.env_pairs, _BOX_SAT)
     env = jnp.where(intended_pairs(ctx, stance), jnp.inf, env)
     pen = jnp.maximum(clearance_m - env, 0.0)
     if with_self:
-        box = int(mujoco.mjtGeom.mjGEOM_BOX)
-        fast = {(box, box): box_box_sat}
-        selfd = pair_distances(m, d.geom_xpos, d.geom_xmat, ctx.self_pairs, fast)
+        selfd = pair_distances(m, d.geom_xpos, d.geom_xmat, ctx.self_pairs, _BOX_SAT)
         pen = jnp.concatenate([pen, jnp.maximum(clearance_m - selfd, 0.0)])
     return jnp.sum(pen**2)
+
+
+def penetration_and_gradient(
+    ictx: IKContext,
+    m: mjx.Model,
+    d: mjx.Data,
+    stance: Stance,
+    cand: clr.Candidates,
+    k: int,
+    clearance_m: float,
+    with_self: bool = False,
+) -> tuple[jax.Array, jax.Array]:
+    """:func:`penetration` over the candidate pairs ``cand`` (``k`` per type group) and its
+    gradient (n_x,) with respect to the IK's unknowns (``d`` after kinematics and
+    ``com_pos``): the clearance residuals ``r = relu(clearance - d)`` give ``P = |r|^2`` and
+    ``dP/dx = 2 J^T r``."""
+    self_m = clearance_m if with_self else -jnp.inf
+    intended = intended_pairs(ictx.check, stance)
+    r, jac = clr.residual(ictx.clearance, m, d, cand, intended, k, clearance_m, self_m, 1.0)
+    return jnp.sum(r**2), 2.0 * (jac.T @ r)
 
 
 def _posture_residual(
@@ -307,7 +336,8 @@ def ik_step(
     w: IKWeights,
     cand: clr.Candidates | None = None,
 ) -> jax.Array:
-    """One projected LM step (with ``cand``: the clearance residuals of those pairs too)."""
+    """One projected LM step (with ``cand``: the clearance residuals of those pairs too, and
+    the retraction's penetration over them rather than over every pair)."""
     d = mjx.kinematics(m, mjx.make_data(m).replace(qpos=qpos))
     d = mjx.com_pos(m, d)
     r1, j1 = stance_residual(m, d, stance, ictx.dof, w.contact)
@@ -340,11 +370,17 @@ def ik_step(
         # the penetration P to zero, dx = -2 P g / |g|^2 along the gradient g of P projected
         # onto the null space of the contact Jacobian (the holds stay where they are), added to
         # the LM step.
-        def pen_fn(dx: jax.Array) -> jax.Array:
-            q = integrate(ictx, qpos, dx)
-            return penetration(ictx, m, stance, q, w.clearance_m, w.collision_self)
+        if cand is None or w.collision_all_pairs:  # by autodiff through kinematics, all pairs
 
-        pen, g = jax.value_and_grad(pen_fn)(jnp.zeros(n_x, qpos.dtype))
+            def pen_fn(dx: jax.Array) -> jax.Array:
+                q = integrate(ictx, qpos, dx)
+                return penetration(ictx, m, stance, q, w.clearance_m, w.collision_self)
+
+            pen, g = jax.value_and_grad(pen_fn)(jnp.zeros(n_x, qpos.dtype))
+        else:
+            pen, g = penetration_and_gradient(
+                ictx, m, d, stance, cand, w.clearance_pairs, w.clearance_m, w.collision_self
+            )
         # Joints at a bound that the descent direction -g pushes further out are held, as
         # the contacts are: their unit rows join the contact Jacobian of the projection.
         rng = m.jnt_range[ictx.body_jnt]
@@ -413,6 +449,10 @@ def solve_ik(
     first_polish = n_iters - weights.polish_iters
 
     with_clearance = weights.clearance > 0.0
+    # Candidate pairs serve the clearance residuals and the retraction's penetration.
+    with_candidates = with_clearance or (
+        weights.collision > 0.0 and not weights.collision_all_pairs
+    )
 
     def candidates(q: jax.Array) -> clr.Candidates:
         d = mjx.kinematics(m, mjx.make_data(m).replace(qpos=q))
@@ -430,13 +470,15 @@ def solve_ik(
             goal=jnp.where(soft, weights.goal, 0.0), com=jnp.where(soft, weights.com, 0.0)
         )
         prior = jnp.where(soft, q_prior, anchor)
-        if with_clearance:
+        if with_candidates:
             # The broad phase every ``clearance_refresh`` iterations (the loop index is not
             # batched, so under vmap this stays a branch, not a select of both).
             refresh = (i % weights.clearance_refresh == 0) & (i > 0)
             cand = jax.lax.cond(refresh, candidates, lambda _: cand, q)
-        q = ik_step(ictx, m, stance, goal, q, prior, com_prior, w, cand if with_clearance else None)
+        q = ik_step(
+            ictx, m, stance, goal, q, prior, com_prior, w, cand if with_candidates else None
+        )
         return q, anchor, cand
 
-    cand0 = candidates(q0) if with_clearance else clr.Candidates(jnp.zeros(0), jnp.zeros(0))
+    cand0 = candidates(q0) if with_candidates else clr.Candidates(jnp.zeros(0), jnp.zeros(0))
     return jax.lax.fori_loop(0, n_iters, body, (q0, q0, cand0))[0]
