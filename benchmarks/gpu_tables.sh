@@ -14,7 +14,9 @@
 #              continuous-batched on the GPU, the same budget (PLANNER_ARGS)
 #   engine     benchmarks/planner_engine.py on the GPU at ENGINE_BATCHES (IK, retraction over the
 #              candidate pairs, check at two stances); engine_all the same with the retraction
-#              over every pair by autodiff (the reference); engine_cpu the first on the host CPU
+#              over every pair by autodiff (the reference); engine_cpu the first on the host CPU;
+#              engine_old the same benchmark from the tree OLD_TREE (a `git worktree` of an
+#              earlier commit, carried: the baseline in the same call)
 set -u
 export PYTHONUNBUFFERED=1 XLA_PYTHON_CLIENT_PREALLOCATE=false
 # Compiled programs outlive a call on a warm machine.
@@ -61,6 +63,10 @@ step planner 180 python3 benchmarks/planner.py $PLANNER_ARGS --modes continuous 
 step engine 300 python3 benchmarks/planner_engine.py "$OUT/engine_table.txt" "$ENGINE_BATCHES" retract
 step engine_all 300 python3 benchmarks/planner_engine.py "$OUT/engine_all_table.txt" \
     "$ENGINE_BATCHES" retract-all
+if [ -n "${OLD_TREE:-}" ]; then
+    step engine_old 300 env PYTHONPATH="/tmp/site:$OLD_TREE" python3 \
+        "$OLD_TREE/benchmarks/planner_engine.py" "$OUT/engine_old_table.txt" "$ENGINE_BATCHES" retract
+fi
 step engine_cpu 300 env JAX_PLATFORMS=cpu python3 benchmarks/planner_engine.py \
     "$OUT/engine_cpu_table.txt" 256 retract
 echo "ended at +$(($(date +%s) - start)) s" >>"$OUT/machine.txt"

@@ -16,7 +16,9 @@ geoms' point and rotation Jacobians:
 
     dd/dx = Jp_a^T dd/dp_a + Jr_a^T (sum_k c_ak x dd/dc_ak) + (same for geom b)
 
-with ``c_ak`` the columns of geom a's orientation (``dc = w x c`` under a rotation ``w``).
+with ``c_ak`` the columns of geom a's orientation (``dc = w x c`` under a rotation ``w``),
+evaluated as one product of each pair's 6-d gradient with the unknowns' motion axes (``cdof``)
+rather than by gathering per-geom Jacobians (1.25x faster IK on this CPU, benchmarks/RESULTS.md).
 Box-box pairs use the separating-axis value (exact sign and penetration, a lower bound of the
 distance when apart: pushing it above the margin is conservative).
 
@@ -116,16 +118,32 @@ def select(
     return Candidates(_group_top_k(env, cctx.env_pairs, k), _group_top_k(slf, cctx.self_pairs, k))
 
 
-def _geom_jacobians(cctx: ClearanceContext, d: mjx.Data) -> tuple[jax.Array, jax.Array]:
-    """(ngeom, n_x, 3) point Jacobians at every geom's centre and rotation Jacobians of its
-    body, over the IK's unknowns (MuJoCo's ``mj_jac`` from ``cdof``; needs ``com_pos``)."""
-    cdof = d.cdof[cctx.dof]  # (n_x, 6): angular, linear
+class _Frames(NamedTuple):
+    """What chains a pair's pose gradient to the IK's unknowns (after ``com_pos``)."""
+
+    cdof: jax.Array  # (n_x, 6): the unknowns' motion axes (angular, linear) at the root's CoM
+    moves: jax.Array  # (ngeom, n_x): 1 where the unknown moves the geom
+    offset: jax.Array  # (ngeom, 3): geom centre minus the CoM of its tree's root
+
+
+def _frames(cctx: ClearanceContext, d: mjx.Data) -> _Frames:
     body = cctx.geom_body
-    mask = jnp.asarray(cctx.moves[body], dtype=cdof.dtype)  # (ngeom, n_x)
-    offset = d.geom_xpos - d.subtree_com[cctx.body_root[body]]  # (ngeom, 3)
-    ang = cdof[None, :, :3]  # (1, n_x, 3)
-    lin = cdof[None, :, 3:] + jnp.cross(ang, offset[:, None, :])  # (ngeom, n_x, 3)
-    return lin * mask[..., None], jnp.broadcast_to(ang, lin.shape) * mask[..., None]
+    cdof = d.cdof[cctx.dof]
+    return _Frames(
+        cdof=cdof,
+        moves=jnp.asarray(cctx.moves[body], dtype=cdof.dtype),
+        offset=d.geom_xpos - d.subtree_com[cctx.body_root[body]],
+    )
+
+
+def _rows(frames: _Frames, geom: jax.Array, grad_p: jax.Array, torque: jax.Array) -> jax.Array:
+    """(n, n_x) derivatives of n pair distances over the unknowns from their gradients with
+    respect to one geom's position (n, 3) and rotation (n, 3): with MuJoCo's ``mj_jac`` from
+    ``cdof`` (point velocity ``v + w x offset``), ``dd/dx_j = w_j . (offset x g_p + torque) +
+    v_j . g_p``, one (n, 6) x (6, n_x) product rather than gathering each geom's (n_x, 3)
+    Jacobians."""
+    wrench = jnp.concatenate([jnp.cross(frames.offset[geom], grad_p) + torque, grad_p], axis=-1)
+    return (wrench @ frames.cdof.T) * frames.moves[geom]
 
 
 def _residual_of(
@@ -137,8 +155,7 @@ def _residual_of(
     k: int,
     skip: jax.Array | np.ndarray | None,
     margin_m: float,
-    jp: jax.Array,
-    jr: jax.Array,
+    frames: _Frames,
 ) -> tuple[jax.Array, jax.Array]:
     """Residuals ``relu(margin - d)`` (n,) of the candidate pairs and their Jacobians
     (n, n_x); ``skip`` (n_all,) bool: pairs that never count (intended)."""
@@ -165,12 +182,7 @@ def _residual_of(
             return jnp.sum(jnp.cross(jnp.swapaxes(mat, -1, -2), jnp.swapaxes(gm, -1, -2)), -2)
 
         tq1, tq2 = torque(xmat[g1], gm1), torque(xmat[g2], gm2)
-        grad_x = (
-            jnp.einsum("nxk,nk->nx", jp[g1], gp1)
-            + jnp.einsum("nxk,nk->nx", jr[g1], tq1)
-            + jnp.einsum("nxk,nk->nx", jp[g2], gp2)
-            + jnp.einsum("nxk,nk->nx", jr[g2], tq2)
-        )
+        grad_x = _rows(frames, g1, gp1, tq1) + _rows(frames, g2, gp2, tq2)
         live = dist < margin_m
         if skip is not None:
             live = live & ~jnp.asarray(skip)[sel]
@@ -196,9 +208,9 @@ def residual(
 ) -> tuple[jax.Array, jax.Array]:
     """Weighted clearance residuals of the candidate pairs and their Jacobians over the IK's
     unknowns (``d`` after kinematics and ``com_pos``)."""
-    jp, jr = _geom_jacobians(cctx, d)
+    frames = _frames(cctx, d)
     r1, j1 = _residual_of(
-        cctx, m, d, cctx.env_pairs, cand.env, k, intended_env, env_margin_m, jp, jr
+        cctx, m, d, cctx.env_pairs, cand.env, k, intended_env, env_margin_m, frames
     )
-    r2, j2 = _residual_of(cctx, m, d, cctx.self_pairs, cand.self, k, None, self_margin_m, jp, jr)
+    r2, j2 = _residual_of(cctx, m, d, cctx.self_pairs, cand.self, k, None, self_margin_m, frames)
     return jnp.concatenate([r1, r2]) * weight, jnp.concatenate([j1, j2]) * weight
