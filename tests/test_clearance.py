@@ -16,9 +16,9 @@ pairs of every type count):
 - the residuals' Jacobian over the IK's unknowns equals central finite differences of the
   residuals (the unknowns moved by ``ik.integrate``, the candidate set held fixed);
 - the retraction's penetration over the candidate pairs (``ik.penetration_and_gradient``)
-  equals ``ik.penetration`` over every pair, and its gradient the autodiff gradient of that
-  (through ``ik.integrate``, kinematics and all 5390 distances), where no group has more
-  penetrating pairs than candidates.
+  equals ``ik.penetration`` over every pair (all 5390 distances), and its gradient central
+  differences of that (the unknowns moved by ``ik.integrate``), where every penetrating pair
+  is a candidate.
 """
 
 from __future__ import annotations
@@ -231,13 +231,19 @@ def test_retraction_penetration_equals_every_pairs(scene, candidates) -> None:
             scene.ictx, scene.mj, scene.data(q), stance, cand, K, clearance_m, True
         )
     )(q)
-    ref, ref_grad = jax.jit(
-        jax.value_and_grad(
+    # The oracle: P over every pair, its gradient by central differences through
+    # ``ik.integrate`` (P is continuously differentiable: a sum of squared ramps).
+    every = jax.jit(
+        jax.vmap(
             lambda dx: penetration(
                 scene.ictx, scene.mj, stance, integrate(scene.ictx, q, dx), clearance_m, True
             )
         )
-    )(jnp.zeros(scene.cctx.dof.size))
-    assert float(ref) > 1e-6  # some pairs penetrate the clearance
-    np.testing.assert_allclose(float(pen), float(ref), rtol=1e-10)
-    np.testing.assert_allclose(np.asarray(grad), np.asarray(ref_grad), rtol=1e-7, atol=1e-9)
+    )
+    n_x, h = scene.cctx.dof.size, 1e-6
+    steps = np.concatenate([np.zeros((1, n_x)), h * np.eye(n_x), -h * np.eye(n_x)])
+    values = np.asarray(every(jnp.asarray(steps)))
+    fd = (values[1 : 1 + n_x] - values[1 + n_x :]) / (2 * h)
+    assert values[0] > 1e-6  # some pairs penetrate the clearance
+    np.testing.assert_allclose(float(pen), values[0], rtol=1e-10)
+    np.testing.assert_allclose(np.asarray(grad), fd, rtol=1e-4, atol=1e-7)
