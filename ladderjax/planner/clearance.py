@@ -39,7 +39,9 @@ from mujoco import mjx
 from ladderjax.feasibility.distance import BOX, box_box_sat, pair_function
 from ladderjax.feasibility.pairs import GeomPairs, pair_distances
 
-_FAST = {(BOX, BOX): box_box_sat}
+# Box-box pairs by their separating-axis value (exact sign and penetration); the retraction's
+# penetration (ik.penetration) evaluates pairs with the same functions.
+SAT_FUNCTIONS = {(BOX, BOX): box_box_sat}
 
 
 @dataclass(frozen=True, eq=False)
@@ -112,9 +114,9 @@ def select(
 ) -> Candidates:
     """The broad phase: every pair's distance (intended environment pairs left out), the
     ``k`` closest of each group."""
-    env = pair_distances(m, d.geom_xpos, d.geom_xmat, cctx.env_pairs, _FAST)
+    env = pair_distances(m, d.geom_xpos, d.geom_xmat, cctx.env_pairs, SAT_FUNCTIONS)
     env = jnp.where(intended_env, jnp.inf, env)
-    slf = pair_distances(m, d.geom_xpos, d.geom_xmat, cctx.self_pairs, _FAST)
+    slf = pair_distances(m, d.geom_xpos, d.geom_xmat, cctx.self_pairs, SAT_FUNCTIONS)
     return Candidates(_group_top_k(env, cctx.env_pairs, k), _group_top_k(slf, cctx.self_pairs, k))
 
 
@@ -171,7 +173,7 @@ def _residual_of(
         s += kg
         g1 = jnp.asarray(pairs.geom1)[sel]
         g2 = jnp.asarray(pairs.geom2)[sel]
-        fn = _FAST.get((t1, t2)) or pair_function(t1, t2)
+        fn = SAT_FUNCTIONS.get((t1, t2)) or pair_function(t1, t2)
         value_grad = jax.vmap(jax.value_and_grad(fn, argnums=(1, 2, 4, 5)))
         dist, (gp1, gm1, gp2, gm2) = value_grad(
             m.geom_size[g1], d.geom_xpos[g1], xmat[g1], m.geom_size[g2], d.geom_xpos[g2], xmat[g2]

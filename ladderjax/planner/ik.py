@@ -33,7 +33,6 @@ from mujoco import mjx
 
 from ladderjax.feasibility.check import CheckContext, intended_pairs
 from ladderjax.feasibility.contact import axes_world, points_world
-from ladderjax.feasibility.distance import BOX, box_box_sat
 from ladderjax.feasibility.holds import MAX_CONTACTS, Stance
 from ladderjax.feasibility.pairs import pair_distances, subtree_bodies
 from ladderjax.planner import clearance as clr
@@ -42,9 +41,6 @@ from ladderjax.robot.names import BODY_JOINTS, ROOT_JOINT
 
 N_ROOT_DOF = 6
 LIMIT_INSET_RAD = 1e-3  # the IK keeps joints this far inside their ranges
-# Box-box pairs by their separating-axis value (exact sign and penetration), as the clearance
-# residuals evaluate them.
-_BOX_SAT = {(BOX, BOX): box_box_sat}
 
 
 @dataclass(frozen=True, eq=False)
@@ -237,11 +233,11 @@ def penetration(
     (:func:`penetration_and_gradient` evaluates it over the candidate pairs)."""
     d = mjx.kinematics(m, mjx.make_data(m).replace(qpos=qpos))
     ctx = ictx.check
-    env = pair_distances(m, d.geom_xpos, d.geom_xmat, ctx.env_pairs, _BOX_SAT)
+    env = pair_distances(m, d.geom_xpos, d.geom_xmat, ctx.env_pairs, clr.SAT_FUNCTIONS)
     env = jnp.where(intended_pairs(ctx, stance), jnp.inf, env)
     pen = jnp.maximum(clearance_m - env, 0.0)
     if with_self:
-        selfd = pair_distances(m, d.geom_xpos, d.geom_xmat, ctx.self_pairs, _BOX_SAT)
+        selfd = pair_distances(m, d.geom_xpos, d.geom_xmat, ctx.self_pairs, clr.SAT_FUNCTIONS)
         pen = jnp.concatenate([pen, jnp.maximum(clearance_m - selfd, 0.0)])
     return jnp.sum(pen**2)
 
