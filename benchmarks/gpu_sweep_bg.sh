@@ -8,6 +8,10 @@
 #
 #   LADDERS=sweeps/paper_subset9.yaml LIMIT=560 bash benchmarks/gpu_sweep_bg.sh
 #
+# TABLE_STEPS="engine engine_old" runs those steps of benchmarks/gpu_tables.sh in the same
+# background job before the sweep (the GPU to themselves; their files come back as tables.tgz);
+# SWEEP=0 runs the steps alone.
+#
 # What comes back under $OUT (8 files at most): machine.txt, engine.txt (with BENCH_BATCHES), sweep.log, results.csv,
 # resolved_config.json, run.tgz (the committed chunks and plans, arrays included, for
 # `ladderjax validate-grid` on the host), seeds.tgz (the seed sets, to carry to the next machine
@@ -58,10 +62,17 @@ elif [ ! -f "$STATE/done" ]; then
     echo "$(date -u +%T) starting the sweep" >>"$STATE/sweep.log"
     [ -f "$STATE/t0" ] || date +%s >"$STATE/t0"
     # shellcheck disable=SC2086
-    setsid nohup bash -c "python3 -c 'import sys; from ladderjax.cli import main; sys.exit(main(sys.argv[1:]))' \
+    sweep_cmd="python3 -c 'import sys; from ladderjax.cli import main; sys.exit(main(sys.argv[1:]))' \
         sweep --ladders $LADDERS --variants $VARIANTS $VARIANT_FLAGS --out $RUN --device gpu \
         --mode batched --chunk ${CHUNK:-1} --window ${WINDOW:-36} --samples 50 \
-        --max-attempts ${ATTEMPTS:-16} --batch ${BATCH:-2400} --resume; echo \"sweep rc=\$?\"; touch $STATE/done" \
+        --max-attempts ${ATTEMPTS:-16} --batch ${BATCH:-2400} --resume; echo \"sweep rc=\$?\""
+    done_cmd="touch $STATE/done"
+    [ "${SWEEP:-1}" = 0 ] && sweep_cmd="echo no sweep" && done_cmd=true
+    tables_cmd="true"
+    if [ -n "${TABLE_STEPS:-}" ] && [ ! -f "$STATE/tables_done" ]; then
+        tables_cmd="OUT=$STATE/tables STEPS='$TABLE_STEPS' bash benchmarks/gpu_tables.sh; touch $STATE/tables_done"
+    fi
+    setsid nohup bash -c "$tables_cmd; $sweep_cmd; $done_cmd" \
         >>"$STATE/sweep.log" 2>&1 </dev/null &
     echo $! >"$STATE/pid"
 fi
@@ -73,11 +84,12 @@ save() {
         ls -l --time-style=+%s "$RUN/chunks" | awk -v t0="$t0" 'NR>1{print $6-t0, $7}' | sort -n >"$OUT/timeline.txt"
     fi
     [ -f "$RUN/results.csv" ] && cp "$RUN/results.csv" "$RUN/resolved_config.json" "$OUT/"
+    [ -d "$STATE/tables" ] && tar czf "$OUT/tables.tgz" -C "$STATE" tables
 }
 while [ $(($(date +%s) - start)) -lt "$LIMIT" ]; do
     save
     alive || break
-    sleep 15
+    sleep 10
 done
 save
 tar czf "$OUT/seeds.tgz" -C "$HOME/.cache/ladderjax" seeds 2>/dev/null
