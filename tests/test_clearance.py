@@ -18,7 +18,9 @@ pairs of every type count):
 - the retraction's penetration over the candidate pairs (``ik.penetration_and_gradient``)
   equals ``ik.penetration`` over every pair (all 5390 distances), and its gradient central
   differences of that (the unknowns moved by ``ik.integrate``), where every penetrating pair
-  is a candidate.
+  is a candidate;
+- the IK with clearance and the retraction as one program (``Engine.one_solver``: every term
+  compiled, the weights arguments) take the same step as each compiled on its own.
 """
 
 from __future__ import annotations
@@ -36,9 +38,19 @@ from ladderjax.feasibility.pairs import GeomPairs
 from ladderjax.ladder.spec import LadderSpec
 from ladderjax.models.scene import scene_spec
 from ladderjax.planner import clearance as clr
-from ladderjax.planner.engine import RETRACT_WEIGHTS
+from ladderjax.planner.engine import DEFAULT_WEIGHTS, RETRACT_WEIGHTS
 from ladderjax.planner.holdspec import free_stance
-from ladderjax.planner.ik import integrate, make_ik_context, penetration, penetration_and_gradient
+from ladderjax.planner.ik import (
+    IKTerms,
+    ik_step,
+    integrate,
+    make_ik_context,
+    penetration,
+    penetration_and_gradient,
+    robot_com,
+    weight_arguments,
+    with_static,
+)
 
 LADDER = LadderSpec(incline_deg=75.0, rung_spacing_m=0.25)
 ENV_MARGIN_M, SELF_MARGIN_M = 0.05, 0.02
@@ -123,22 +135,18 @@ def test_broad_phase_keeps_every_pair_inside_the_margin(scene, candidates, kind)
     assert n_inside >= 3  # the configuration does bring pairs inside the margins
 
 
+def clearance_residual(scene: Scene, d: mjx.Data, cand: clr.Candidates, intended):
+    """The IK's clearance residuals (weight 1) and Jacobian at the test's margins."""
+    terms = clr.pair_terms(scene.cctx, scene.mj, d, cand, intended, K)
+    return clr.relu_residual(terms, ENV_MARGIN_M, SELF_MARGIN_M, 1.0)
+
+
 def _residual(scene: Scene, cand: clr.Candidates):
     cand = clr.Candidates(jnp.asarray(cand.env), jnp.asarray(cand.self))
 
     def fn(dx: jax.Array):
         q = integrate(scene.ictx, jnp.asarray(scene.q), dx)
-        return clr.residual(
-            scene.cctx,
-            scene.mj,
-            scene.data(q),
-            cand,
-            scene.intended,
-            K,
-            ENV_MARGIN_M,
-            SELF_MARGIN_M,
-            1.0,
-        )
+        return clearance_residual(scene, scene.data(q), cand, scene.intended)
 
     return jax.jit(fn)
 
@@ -179,16 +187,11 @@ def test_residuals_are_the_margin_minus_mujocos_distance(scene, candidates) -> N
 
 def test_intended_pairs_never_count(scene, candidates) -> None:
     fn = jax.jit(
-        lambda q, intended: clr.residual(
-            scene.cctx,
-            scene.mj,
+        lambda q, intended: clearance_residual(
+            scene,
             scene.data(q),
             clr.Candidates(jnp.asarray(candidates.env), jnp.asarray(candidates.self)),
             intended,
-            K,
-            ENV_MARGIN_M,
-            SELF_MARGIN_M,
-            1.0,
         )[0]
     )
     q = jnp.asarray(scene.q)
@@ -247,3 +250,25 @@ def test_retraction_penetration_equals_every_pairs(scene, candidates) -> None:
     assert values[0] > 1e-6  # some pairs penetrate the clearance
     np.testing.assert_allclose(float(pen), values[0], rtol=1e-10)
     np.testing.assert_allclose(np.asarray(grad), fd, rtol=1e-4, atol=1e-7)
+
+
+def test_one_solver_step_equals_the_ik_and_the_retraction_apart(scene, candidates) -> None:
+    stance = free_stance()
+    cand = clr.Candidates(jnp.asarray(candidates.env), jnp.asarray(candidates.self))
+    q = jnp.asarray(scene.q)
+    com = robot_com(scene.mj, scene.data(q))
+
+    def step(w, terms=None):
+        return ik_step(scene.ictx, scene.mj, stance, stance, q, q, com, w, cand, terms)
+
+    one = jax.jit(lambda w: step(with_static(w, DEFAULT_WEIGHTS), IKTerms(True, True)))
+    for weights in (DEFAULT_WEIGHTS, RETRACT_WEIGHTS):
+        apart = np.asarray(jax.jit(lambda w=weights: step(w))())
+        together = np.asarray(one(weight_arguments(weights)))
+        assert np.max(np.abs(apart - scene.q)) > 1e-4  # the step moves the robot
+        np.testing.assert_allclose(together, apart, rtol=0, atol=1e-12)
+    # The two weights' steps differ (the retraction's is on the penetration only).
+    ik_q, retract_q = (
+        np.asarray(one(weight_arguments(w))) for w in (DEFAULT_WEIGHTS, RETRACT_WEIGHTS)
+    )
+    assert np.max(np.abs(ik_q - retract_q)) > 1e-4

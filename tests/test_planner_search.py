@@ -41,7 +41,7 @@ from ladderjax.planner.drivers import run_batched, run_sequential
 from ladderjax.planner.holdspec import free_stance
 from ladderjax.planner.interp import Path
 from ladderjax.planner.protocol import Response, empty_response
-from ladderjax.planner.run import build_setup, warm_up
+from ladderjax.planner.run import build_setup, warm_up, warm_up_shares
 from ladderjax.planner.settings import PlannerSettings, problem_rng
 from ladderjax.planner.stages import destination_samples, failure_of, sample_request
 from ladderjax.variants.hardware import HardwareVariant
@@ -49,9 +49,11 @@ from ladderjax.variants.hardware import HardwareVariant
 LADDER = LadderSpec(incline_deg=80.0, rung_spacing_m=0.25)
 SETTINGS = PlannerSettings(seed=0)  # the paper's 50 samples, the default work budget
 PLACE_LFOOT = 1
-# One engine batch for every test here (one compile): the 50 samples run in 7 calls of 8; a
-# sequential evaluation pads its one sample to 8.
-BATCH = 8
+# One engine batch for every test here: the 50 samples run in 4 calls of 16; a sequential
+# evaluation pads its one sample to 16. One lane of the default 8-rung structure at 16 samples,
+# as tests/test_plan_checks.py's and tests/test_planner.py's: the three share the engine's
+# compiled programs through JAX's persistent cache.
+BATCH = 16
 
 
 @pytest.fixture(scope="module")
@@ -321,5 +323,14 @@ def test_warm_up_shares_deal_out_every_program_once(setup, monkeypatch) -> None:
         shares.append(list(ran))
     ran.clear()
     warm_up(setup, SETTINGS)
-    assert sorted(ran) == ["check", "ik", "ik_plain", "retract"]
-    assert shares == [["ik", "check"], ["retract", "ik_plain"]]
+    # One solver: the retraction is the IK's program (ladderjax.planner.engine.Engine).
+    assert sorted(ran) == ["check", "ik", "ik_plain"]
+    assert shares == [["ik"], ["check", "ik_plain"]]
+
+
+def test_warm_up_shares_balance_compile_time() -> None:
+    """Longest first, each to the lightest share: with a separate retraction program too."""
+    names = ["check", "ik", "ik_plain", "retract"]
+    assert warm_up_shares(names, 2) == [["ik", "ik_plain"], ["retract", "check"]]
+    assert warm_up_shares(names, 1) == [["ik", "retract", "check", "ik_plain"]]
+    assert warm_up_shares(names, 5)[4] == []

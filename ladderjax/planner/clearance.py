@@ -148,21 +148,38 @@ def _rows(frames: _Frames, geom: jax.Array, grad_p: jax.Array, torque: jax.Array
     return (wrench @ frames.cdof.T) * frames.moves[geom]
 
 
-def _residual_of(
-    cctx: ClearanceContext,
+class PairTerms(NamedTuple):
+    """The candidate pairs' distances and their derivatives, before any margin: what the IK's
+    clearance residuals and the retraction's penetration are both made of (one evaluation of
+    the pairs serves both, :func:`relu_residual`).
+
+    Attributes:
+        dist: (n,) signed distances (box-box: the separating-axis value), environment pairs
+            first, then self pairs.
+        grad: (n, n_x) ``dd/dx`` over the IK's unknowns.
+        valid: (n,) the pair counts: not intended, distance and gradient finite.
+        is_self: (n,) numpy bool: a self pair.
+    """
+
+    dist: jax.Array
+    grad: jax.Array
+    valid: jax.Array
+    is_self: np.ndarray
+
+
+def _terms_of(
     m: mjx.Model,
     d: mjx.Data,
     pairs: GeomPairs,
     idx: jax.Array,
     k: int,
     skip: jax.Array | np.ndarray | None,
-    margin_m: float,
     frames: _Frames,
-) -> tuple[jax.Array, jax.Array]:
-    """Residuals ``relu(margin - d)`` (n,) of the candidate pairs and their Jacobians
-    (n, n_x); ``skip`` (n_all,) bool: pairs that never count (intended)."""
+) -> tuple[list[jax.Array], list[jax.Array], list[jax.Array]]:
+    """Per group of ``pairs``: the candidates' distances, their derivatives over the unknowns
+    and whether they count; ``skip`` (n_all,) bool: pairs that never count (intended)."""
     xmat = d.geom_xmat.reshape(-1, 3, 3)
-    res, jac = [], []
+    dists, grads, valid = [], [], []
     s = 0
     for g, (t1, t2) in enumerate(pairs.group_types.tolist()):
         lo, hi = int(pairs.group_starts[g]), int(pairs.group_starts[g + 1])
@@ -185,34 +202,51 @@ def _residual_of(
 
         tq1, tq2 = torque(xmat[g1], gm1), torque(xmat[g2], gm2)
         grad_x = _rows(frames, g1, gp1, tq1) + _rows(frames, g2, gp2, tq2)
-        live = dist < margin_m
+        ok = jnp.isfinite(dist) & jnp.all(jnp.isfinite(grad_x), axis=-1)
         if skip is not None:
-            live = live & ~jnp.asarray(skip)[sel]
-        ok = live & jnp.isfinite(dist) & jnp.all(jnp.isfinite(grad_x), axis=-1)
-        res.append(jnp.where(ok, margin_m - dist, 0.0))
-        jac.append(jnp.where(ok[:, None], -grad_x, 0.0))
-    if not res:
-        n_x = cctx.dof.size
-        return jnp.zeros((0,)), jnp.zeros((0, n_x))
-    return jnp.concatenate(res), jnp.concatenate(jac)
+            ok = ok & ~jnp.asarray(skip)[sel]
+        dists.append(dist)
+        grads.append(grad_x)
+        valid.append(ok)
+    return dists, grads, valid
 
 
-def residual(
+def pair_terms(
     cctx: ClearanceContext,
     m: mjx.Model,
     d: mjx.Data,
     cand: Candidates,
     intended_env: jax.Array | np.ndarray,
     k: int,
-    env_margin_m: float,
-    self_margin_m: float,
-    weight: float,
-) -> tuple[jax.Array, jax.Array]:
-    """Weighted clearance residuals of the candidate pairs and their Jacobians over the IK's
-    unknowns (``d`` after kinematics and ``com_pos``)."""
+) -> PairTerms:
+    """:class:`PairTerms` of the candidate pairs ``cand`` (``d`` after kinematics and
+    ``com_pos``; ``intended_env`` the environment pairs the stance intends, never counted)."""
     frames = _frames(cctx, d)
-    r1, j1 = _residual_of(
-        cctx, m, d, cctx.env_pairs, cand.env, k, intended_env, env_margin_m, frames
+    d1, g1, v1 = _terms_of(m, d, cctx.env_pairs, cand.env, k, intended_env, frames)
+    d2, g2, v2 = _terms_of(m, d, cctx.self_pairs, cand.self, k, None, frames)
+    n_env = sum(x.shape[0] for x in d1)
+    n_self = sum(x.shape[0] for x in d2)
+    if n_env + n_self == 0:
+        n_x = cctx.dof.size
+        return PairTerms(
+            jnp.zeros((0,)), jnp.zeros((0, n_x)), jnp.zeros((0,), bool), np.zeros(0, bool)
+        )
+    is_self = np.concatenate([np.zeros(n_env, bool), np.ones(n_self, bool)])
+    return PairTerms(
+        jnp.concatenate(d1 + d2), jnp.concatenate(g1 + g2), jnp.concatenate(v1 + v2), is_self
     )
-    r2, j2 = _residual_of(cctx, m, d, cctx.self_pairs, cand.self, k, None, self_margin_m, frames)
-    return jnp.concatenate([r1, r2]) * weight, jnp.concatenate([j1, j2]) * weight
+
+
+def relu_residual(
+    terms: PairTerms,
+    env_margin_m: jax.Array | float,
+    self_margin_m: jax.Array | float,
+    weight: jax.Array | float,
+) -> tuple[jax.Array, jax.Array]:
+    """Weighted residuals ``relu(margin - d)`` of the pairs that count and their Jacobians
+    ``-dd/dx`` (a margin of ``-inf`` leaves that kind of pair out)."""
+    margin = jnp.where(terms.is_self, self_margin_m, env_margin_m)
+    live = terms.valid & (terms.dist < margin)
+    r = jnp.where(live, margin - terms.dist, 0.0)
+    jac = jnp.where(live[:, None], -terms.grad, 0.0)
+    return r * weight, jac * weight

@@ -32,7 +32,15 @@ import numpy as np
 from mujoco import mjx
 
 from ladderjax.feasibility.check import CheckContext, Feasibility, Reason, check, check_batch
-from ladderjax.planner.ik import IKContext, IKWeights, solve_ik
+from ladderjax.planner.ik import (
+    STATIC_WEIGHT_FIELDS,
+    IKContext,
+    IKTerms,
+    IKWeights,
+    solve_ik,
+    weight_arguments,
+    with_static,
+)
 from ladderjax.planner.protocol import Request, Response, also_tuple, com_shift, rows, take
 from ladderjax.sharding import axis_mesh, replicated_and_split
 from ladderjax.variants.stack import StackedModel
@@ -84,6 +92,11 @@ class Engine:
             (:func:`ladderjax.feasibility.check.check_batch`: the same verdicts, exact pair
             distances only where bounds cannot clear a pair). Off by default until it is
             measured faster where the engine runs (benchmarks/feasibility.py).
+        one_solver: Compile the IK with clearance and the retraction as one program (their
+            weights its arguments; ``False``: two programs, the reference it is tested
+            against). Applies where the two differ only in weights: the IK with clearance and
+            no retraction, the retraction without clearance, the same candidate count, the
+            candidate pairs (not ``collision_all_pairs``).
     """
 
     stacked: StackedModel
@@ -95,6 +108,7 @@ class Engine:
     retract_iters: int = 12
     devices: tuple[Device, ...] | None = None
     broad_phase: bool = False
+    one_solver: bool = True
 
     def __post_init__(self) -> None:
         stacked, ctx, ictx = self.stacked, self.ctx, self.ictx
@@ -115,6 +129,15 @@ class Engine:
         def retract_one(m, st, goal, q0, qp, shift, scale, com_scale):
             n = self.retract_iters
             return solve_ik(ictx, m, st, goal, q0, qp, wr, n, scale, shift, com_scale)
+
+        # The IK with clearance and the retraction as ONE program, their weights arguments:
+        # the same kinematics, candidate pairs and LM step, the retraction's step a branch its
+        # gain turns off (one compile fewer: ~70 s on a 2-core CPU, ~130 s on an H200).
+        terms = IKTerms(clearance=True, retraction=True)
+
+        def solve_one(m, st, goal, q0, qp, shift, w_args, iters, scale, com_scale):
+            wt = with_static(w_args, w)
+            return solve_ik(ictx, m, st, goal, q0, qp, wt, iters, scale, shift, com_scale, terms)
 
         def outputs(f: Feasibility) -> tuple[jax.Array, ...]:
             return (
@@ -159,9 +182,30 @@ class Engine:
                 model = jax.device_put(stacked.model, rep)
             return lambda *args: jitted(model, *args)
 
-        self._ik = batched(ik_one, n_rows=5, n_static=3)
         self._ik_plain = batched(ik_plain_one, n_rows=5, n_static=3)
-        self._retract = batched(retract_one, n_rows=5, n_static=2)
+        self._one = (
+            self.one_solver
+            and w.clearance > 0.0
+            and wr.clearance == 0.0
+            and w.collision == 0.0
+            and wr.collision > 0.0
+            and all(getattr(w, f) == getattr(wr, f) for f in STATIC_WEIGHT_FIELDS)
+            and not w.collision_all_pairs
+        )
+        if self._one:
+            solve = batched(solve_one, n_rows=5, n_static=4)
+            w_ik, w_r, n_r = weight_arguments(w), weight_arguments(wr), self.retract_iters
+
+            def ik(*a):  # lane, 5 rows, iters, posture scale, com scale
+                return solve(*a[:6], w_ik, *a[6:])
+
+            def retract(*a):  # lane, 5 rows, posture scale, com scale
+                return solve(*a[:6], w_r, n_r, *a[6:])
+
+            self._ik, self._retract = ik, retract
+        else:
+            self._ik = batched(ik_one, n_rows=5, n_static=3)
+            self._retract = batched(retract_one, n_rows=5, n_static=2)
         if self.broad_phase:
             self._check = batched(check_broad, n_rows=2, whole_batch=True)
         else:
@@ -225,7 +269,8 @@ class Engine:
         """Per compiled function a request of this shape can reach (IK at ``req.iters`` with or
         without clearance, the retraction, the check), a call that compiles it (or loads it
         from JAX's persistent cache) and runs it once on the request; keyed ``ik``,
-        ``ik_plain``, ``retract``, ``check``."""
+        ``ik_plain``, ``retract`` (with :attr:`one_solver`, the IK's program: under ``ik``),
+        ``check``."""
         k = req.lane.shape[0]
         args = (req.lane, req.stance, req.goal, req.q_init, req.q_prior, com_shift(req))
         scales = (float(req.posture_scale), float(req.com_scale))
@@ -234,7 +279,9 @@ class Engine:
             ik = self._ik_of(req)
             name = "ik" if req.clearance else "ik_plain"
             out[name] = lambda: self._chunks(ik, k, *args, static=(req.iters, *scales))
-        out["retract"] = lambda: self._chunks(self._retract, k, *args, static=scales)
+        retract = lambda: self._chunks(self._retract, k, *args, static=scales)  # noqa: E731
+        # With one solver the retraction is the IK's program.
+        out["ik" if self._one else "retract"] = retract
         out["check"] = lambda: self._chunks(self._check, k, req.lane, req.stance, req.q_init)
         return out
 

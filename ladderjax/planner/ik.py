@@ -136,6 +136,43 @@ class IKWeights(NamedTuple):
     clearance_refresh: int = 8
 
 
+# The weights' fields that shape a compiled program (the others may be traced arguments).
+STATIC_WEIGHT_FIELDS = ("clearance_pairs", "collision_all_pairs")
+
+
+class IKTerms(NamedTuple):
+    """The terms a compiled IK program contains (static). By default they follow the weights
+    (a term whose weight is 0 is left out); with traced weights (:func:`weight_arguments`) the
+    program holds the terms named here and a weight of 0 turns one off at run time, so that the
+    IK with clearance and the retraction can be one program.
+
+    Attributes:
+        clearance: The clearance residuals in the LM step.
+        retraction: The retraction step on the penetration (skipped where ``collision`` is 0).
+    """
+
+    clearance: bool
+    retraction: bool
+
+
+def ik_terms(w: IKWeights) -> IKTerms:
+    """The terms of weights given as numbers: those with a positive weight."""
+    return IKTerms(clearance=w.clearance > 0.0, retraction=w.collision > 0.0)
+
+
+def weight_arguments(w: IKWeights) -> IKWeights:
+    """``w`` as arguments of a compiled program: numpy scalars, the static fields
+    (:data:`STATIC_WEIGHT_FIELDS`) ``None``; :func:`with_static` restores them."""
+    return IKWeights._make(
+        None if f in STATIC_WEIGHT_FIELDS else np.asarray(getattr(w, f)) for f in IKWeights._fields
+    )
+
+
+def with_static(traced: IKWeights, w: IKWeights) -> IKWeights:
+    """The traced weights ``traced`` with the static fields of ``w``."""
+    return traced._replace(**{f: getattr(w, f) for f in STATIC_WEIGHT_FIELDS})
+
+
 def _quat_mul(a: jax.Array, b: jax.Array) -> jax.Array:
     w1, x1, y1, z1 = a
     w2, x2, y2, z2 = b
@@ -256,9 +293,17 @@ def penetration_and_gradient(
     gradient (n_x,) with respect to the IK's unknowns (``d`` after kinematics and
     ``com_pos``): the clearance residuals ``r = relu(clearance - d)`` give ``P = |r|^2`` and
     ``dP/dx = 2 J^T r``."""
-    self_m = clearance_m if with_self else -jnp.inf
     intended = intended_pairs(ictx.check, stance)
-    r, jac = clr.residual(ictx.clearance, m, d, cand, intended, k, clearance_m, self_m, 1.0)
+    terms = clr.pair_terms(ictx.clearance, m, d, cand, intended, k)
+    return _penetration_of(terms, clearance_m, with_self)
+
+
+def _penetration_of(
+    terms: clr.PairTerms, clearance_m: jax.Array | float, with_self: jax.Array | bool
+) -> tuple[jax.Array, jax.Array]:
+    """``P`` and ``dP/dx`` of :func:`penetration_and_gradient` from the pairs' terms."""
+    self_m = jnp.where(with_self, clearance_m, -jnp.inf)
+    r, jac = clr.relu_residual(terms, clearance_m, self_m, 1.0)
     return jnp.sum(r**2), 2.0 * (jac.T @ r)
 
 
@@ -331,9 +376,12 @@ def ik_step(
     com_prior_m: jax.Array,
     w: IKWeights,
     cand: clr.Candidates | None = None,
+    terms: IKTerms | None = None,
 ) -> jax.Array:
     """One projected LM step (with ``cand``: the clearance residuals of those pairs too, and
-    the retraction's penetration over them rather than over every pair)."""
+    the retraction's penetration over them rather than over every pair; one evaluation of the
+    pairs serves both). ``terms``: the terms to compute (default :func:`ik_terms` of ``w``)."""
+    terms = ik_terms(w) if terms is None else terms
     d = mjx.kinematics(m, mjx.make_data(m).replace(qpos=qpos))
     d = mjx.com_pos(m, d)
     r1, j1 = stance_residual(m, d, stance, ictx.dof, w.contact)
@@ -341,18 +389,12 @@ def ik_step(
     r3, j3 = _posture_residual(ictx, qpos, q_prior, w)
     r4, j4 = _com_residual(ictx, m, d, com_prior_m, w.com)
     parts_r, parts_j = [r1, r2, r3, r4], [j1, j2, j3, j4]
-    if cand is not None and w.clearance > 0.0:
-        r5, j5 = clr.residual(
-            ictx.clearance,
-            m,
-            d,
-            cand,
-            intended_pairs(ictx.check, stance),
-            w.clearance_pairs,
-            w.clearance_env_m,
-            w.clearance_self_m,
-            w.clearance,
-        )
+    pairs = None
+    if cand is not None and (terms.clearance or (terms.retraction and not w.collision_all_pairs)):
+        intended = intended_pairs(ictx.check, stance)
+        pairs = clr.pair_terms(ictx.clearance, m, d, cand, intended, w.clearance_pairs)
+    if pairs is not None and terms.clearance:
+        r5, j5 = clr.relu_residual(pairs, w.clearance_env_m, w.clearance_self_m, w.clearance)
         parts_r.append(r5)
         parts_j.append(j5)
     r = jnp.concatenate(parts_r)
@@ -361,37 +403,42 @@ def ik_step(
     grad = jac.T @ r
     n_x = ictx.dof.size
     dx = _bounded_step(ictx, m, qpos, hess + w.damping * jnp.eye(n_x), grad)
-    if w.collision > 0.0:
-        # Retraction (like Iterative Constraint Enforcement): a Gauss-Newton step that drives
-        # the penetration P to zero, dx = -2 P g / |g|^2 along the gradient g of P projected
-        # onto the null space of the contact Jacobian (the holds stay where they are), added to
-        # the LM step.
-        if cand is None or w.collision_all_pairs:  # by autodiff through kinematics, all pairs
+    if terms.retraction:
 
-            def pen_fn(dx: jax.Array) -> jax.Array:
-                q = integrate(ictx, qpos, dx)
-                return penetration(ictx, m, stance, q, w.clearance_m, w.collision_self)
+        def retraction(dx: jax.Array) -> jax.Array:
+            # Retraction (like Iterative Constraint Enforcement): a Gauss-Newton step that
+            # drives the penetration P to zero, dx = -2 P g / |g|^2 along the gradient g of P
+            # projected onto the null space of the contact Jacobian (the holds stay where they
+            # are), added to the LM step.
+            if pairs is None or w.collision_all_pairs:  # by autodiff, every pair
 
-            pen, g = jax.value_and_grad(pen_fn)(jnp.zeros(n_x, qpos.dtype))
-        else:
-            pen, g = penetration_and_gradient(
-                ictx, m, d, stance, cand, w.clearance_pairs, w.clearance_m, w.collision_self
-            )
-        # Joints at a bound that the descent direction -g pushes further out are held, as
-        # the contacts are: their unit rows join the contact Jacobian of the projection.
-        rng = m.jnt_range[ictx.body_jnt]
-        q_b = qpos[ictx.body_qpos_adr]
-        g_b = g[N_ROOT_DOF:]
-        at_lo = (q_b <= rng[:, 0] + 2.0 * LIMIT_INSET_RAD) & (g_b > 0.0)
-        at_hi = (q_b >= rng[:, 1] - 2.0 * LIMIT_INSET_RAD) & (g_b < 0.0)
-        held = jnp.concatenate([jnp.zeros(N_ROOT_DOF), (at_lo | at_hi).astype(g.dtype)])
-        jc = jnp.concatenate([j1, jnp.diag(held)])
-        # The 0 * sum(dx) orders this solve after the LM one: jaxlib's CPU backend can
-        # deadlock with two batched LAPACK calls in flight at once.
-        reg = 1e-6 + 0.0 * jnp.sum(dx)
-        g_null = g - jc.T @ jnp.linalg.solve(jc @ jc.T + reg * jnp.eye(jc.shape[0]), jc @ g)
-        step = -2.0 * pen * g_null / (jnp.sum(g_null**2) + 1e-12)
-        dx = dx + step * w.collision * (pen > 0.0)
+                def pen_fn(dx: jax.Array) -> jax.Array:
+                    q = integrate(ictx, qpos, dx)
+                    return penetration(ictx, m, stance, q, w.clearance_m, w.collision_self)
+
+                pen, g = jax.value_and_grad(pen_fn)(jnp.zeros(n_x, qpos.dtype))
+            else:
+                pen, g = _penetration_of(pairs, w.clearance_m, w.collision_self)
+            # Joints at a bound that the descent direction -g pushes further out are held, as
+            # the contacts are: their unit rows join the contact Jacobian of the projection.
+            rng = m.jnt_range[ictx.body_jnt]
+            q_b = qpos[ictx.body_qpos_adr]
+            g_b = g[N_ROOT_DOF:]
+            at_lo = (q_b <= rng[:, 0] + 2.0 * LIMIT_INSET_RAD) & (g_b > 0.0)
+            at_hi = (q_b >= rng[:, 1] - 2.0 * LIMIT_INSET_RAD) & (g_b < 0.0)
+            held = jnp.concatenate([jnp.zeros(N_ROOT_DOF), (at_lo | at_hi).astype(g.dtype)])
+            jc = jnp.concatenate([j1, jnp.diag(held)])
+            # The 0 * sum(dx) orders this solve after the LM one: jaxlib's CPU backend can
+            # deadlock with two batched LAPACK calls in flight at once.
+            reg = 1e-6 + 0.0 * jnp.sum(dx)
+            g_null = g - jc.T @ jnp.linalg.solve(jc @ jc.T + reg * jnp.eye(jc.shape[0]), jc @ g)
+            step = -2.0 * pen * g_null / (jnp.sum(g_null**2) + 1e-12)
+            return dx + step * w.collision * (pen > 0.0)
+
+        if isinstance(w.collision, (int, float)):
+            dx = retraction(dx)
+        else:  # a traced gain, the same for every sample: a branch, not computed at 0
+            dx = jax.lax.cond(w.collision > 0.0, retraction, lambda dx: dx, dx)
     norm = jnp.linalg.norm(dx)
     dx = dx * jnp.minimum(1.0, w.max_step / (norm + 1e-12))
     dx = jnp.where(jnp.all(jnp.isfinite(dx)), dx, 0.0)
@@ -410,6 +457,7 @@ def solve_ik(
     posture_scale: jax.Array | float = 1.0,
     com_shift_m: jax.Array | None = None,
     com_scale: jax.Array | float = 1.0,
+    terms: IKTerms | None = None,
 ) -> jax.Array:
     """``n_iters`` projected LM steps from ``q_init`` (see the module docstring).
 
@@ -428,6 +476,8 @@ def solve_ik(
         com_shift_m: (2,) horizontal shift of the CoM target from the prior's CoM (None: 0),
             e.g. toward the holds that must carry the robot next.
         com_scale: Factor on the CoM weight (may be traced): above 1 to move the CoM.
+        terms: The terms of the program (default :func:`ik_terms` of ``weights``); given,
+            the weights but :data:`STATIC_WEIGHT_FIELDS` may be traced.
 
     Returns:
         (nq,) the configuration, within the variant's joint ranges.
@@ -444,11 +494,9 @@ def solve_ik(
         com_prior = com_prior.at[:2].add(com_shift_m)
     first_polish = n_iters - weights.polish_iters
 
-    with_clearance = weights.clearance > 0.0
+    terms = ik_terms(weights) if terms is None else terms
     # Candidate pairs serve the clearance residuals and the retraction's penetration.
-    with_candidates = with_clearance or (
-        weights.collision > 0.0 and not weights.collision_all_pairs
-    )
+    with_candidates = terms.clearance or (terms.retraction and not weights.collision_all_pairs)
 
     def candidates(q: jax.Array) -> clr.Candidates:
         d = mjx.kinematics(m, mjx.make_data(m).replace(qpos=q))
@@ -472,7 +520,7 @@ def solve_ik(
             refresh = (i % weights.clearance_refresh == 0) & (i > 0)
             cand = jax.lax.cond(refresh, candidates, lambda _: cand, q)
         q = ik_step(
-            ictx, m, stance, goal, q, prior, com_prior, w, cand if with_candidates else None
+            ictx, m, stance, goal, q, prior, com_prior, w, cand if with_candidates else None, terms
         )
         return q, anchor, cand
 

@@ -103,19 +103,32 @@ def build_setup(
     return Setup(tuple(problems), engine, build_s, seeds_s)
 
 
-# The engine's functions in the order warm-up shares deal them out: by compile time on a CPU,
-# largest first alternating (IK with clearance 55 s, retraction 71 s, check 44 s, IK without
-# clearance 23 s on a 2-core Xeon, session 15), so that two shares take about as long.
-WARM_UP_ORDER = ("ik", "retract", "check", "ik_plain")
+# What each of the engine's programs costs to compile, in seconds of one core of this
+# project's 2-core Xeon at batch 1 (tracing included; session 19): warm-up shares deal them out
+# longest first, each to the share with the least so far. With ``Engine.one_solver`` (the
+# default) the retraction is the IK's program and there is no ``retract``.
+WARM_UP_COST_S = {"ik": 75.0, "retract": 68.0, "check": 25.0, "ik_plain": 19.0}
+
+
+def warm_up_shares(names: Sequence[str], n_parts: int) -> list[list[str]]:
+    """The programs ``names`` dealt into ``n_parts`` shares of about equal compile time
+    (:data:`WARM_UP_COST_S`, longest first to the lightest share; ties by name order)."""
+    shares: list[list[str]] = [[] for _ in range(n_parts)]
+    load = [0.0] * n_parts
+    for name in sorted(names, key=lambda n: (-WARM_UP_COST_S[n], n)):
+        i = min(range(n_parts), key=lambda j: (load[j], j))
+        shares[i].append(name)
+        load[i] += WARM_UP_COST_S[name]
+    return shares
 
 
 def warm_up(setup: Setup, settings: PlannerSettings, part: int = 0, n_parts: int = 1) -> float:
     """Compile the engine's functions for the settings' IK iteration counts before any
     planner's clock starts (a cutoff bounds planning, not compilation); returns seconds.
 
-    With ``n_parts`` > 1, only share ``part`` of them (every ``n_parts``-th, in
-    :data:`WARM_UP_ORDER`): processes that each compile one share at once, into JAX's
-    persistent cache, then all load the others' instead of each compiling every function.
+    With ``n_parts`` > 1, only share ``part`` of them (:func:`warm_up_shares`): processes
+    that each compile one share at once, into JAX's persistent cache, then all load the
+    others' instead of each compiling every function.
     """
     p = setup.problems[0]
     start = start_stance(p)
@@ -134,9 +147,8 @@ def warm_up(setup: Setup, settings: PlannerSettings, part: int = 0, n_parts: int
         req = request(p, start, (), free_stance(), q, q, iters, "all")
         for name, run in setup.engine.programs(req._replace(clearance=clearance)).items():
             programs.setdefault(name, run)
-    order = sorted(programs, key=WARM_UP_ORDER.index)
     t0 = time.perf_counter()
-    for name in order[part::n_parts]:
+    for name in warm_up_shares(list(programs), n_parts)[part]:
         programs[name]()
     return time.perf_counter() - t0
 
