@@ -280,8 +280,10 @@ class Engine:
             name = "ik" if req.clearance else "ik_plain"
             out[name] = lambda: self._chunks(ik, k, *args, static=(req.iters, *scales))
         retract = lambda: self._chunks(self._retract, k, *args, static=scales)  # noqa: E731
-        # With one solver the retraction is the IK's program.
-        out["ik" if self._one else "retract"] = retract
+        if not self._one:
+            out["retract"] = retract
+        elif "ik" not in out:  # one solver: the retraction is the IK's program
+            out["ik"] = retract
         out["check"] = lambda: self._chunks(self._check, k, req.lane, req.stance, req.q_init)
         return out
 
