@@ -132,7 +132,9 @@ class Engine:
 
         # The IK with clearance and the retraction as ONE program, their weights arguments:
         # the same kinematics, candidate pairs and LM step, the retraction's step a branch its
-        # gain turns off (one compile fewer: ~70 s on a 2-core CPU, ~130 s on an H200).
+        # gain turns off (one compile fewer: on one core of a 2-core Xeon the merged program
+        # compiles 5.6 s longer than the IK alone and the retraction's 49 s of XLA and 16 s of
+        # tracing go; the retraction alone took 127 s to compile on an H200).
         terms = IKTerms(clearance=True, retraction=True)
 
         def solve_one(m, st, goal, q0, qp, shift, w_args, iters, scale, com_scale):

@@ -103,10 +103,11 @@ def build_setup(
     return Setup(tuple(problems), engine, build_s, seeds_s)
 
 
-# What each of the engine's programs costs to compile, in seconds of one core of this
-# project's 2-core Xeon at batch 1 (tracing included; session 19): warm-up shares deal them out
-# longest first, each to the share with the least so far. With ``Engine.one_solver`` (the
-# default) the retraction is the IK's program and there is no ``retract``.
+# What each of the engine's programs costs to compile (tracing included), in seconds of one core
+# of this project's 2-core Xeon at batch 1 (session 19): retract, check and ik_plain measured;
+# ik the separate IK's 68.9 s plus the 5.6 s more that the merged program (``Engine.one_solver``,
+# the default: then there is no ``retract``) compiled at batch 16. Warm-up shares deal them out
+# longest first, each to the share with the least so far.
 WARM_UP_COST_S = {"ik": 75.0, "retract": 68.0, "check": 25.0, "ik_plain": 19.0}
 
 
