@@ -11,6 +11,7 @@ from pathlib import Path
 from typing import NoReturn
 
 from ladderjax.planner.budget import DEFAULT_ATTEMPTS
+from ladderjax.planner.settings import PlannerSettings
 
 DEFAULT_VARIANTS = Path("configs/hardware.yaml")
 DEFAULT_LADDERS = Path("sweeps/default.yaml")
@@ -26,6 +27,7 @@ SWEEP_BATCH = 32
 # are planned one after another anyway, so one problem per chunk (work spreads over --workers).
 SWEEP_CHUNK = {"batched": 4, "sequential": 1}
 PLAN_BATCH = 64
+WAYPOINT_CLEARANCE = PlannerSettings.waypoint_clearance
 
 
 class _Parser(argparse.ArgumentParser):
@@ -94,6 +96,16 @@ def _add_validate_grid(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--threads", type=int, default=1, help="MuJoCo C rollout threads")
 
 
+def _add_waypoint_clearance(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--waypoint-clearance",
+        action=argparse.BooleanOptionalAction,
+        default=WAYPOINT_CLEARANCE,
+        help="the waypoints' IK keeps the robot clear of the ladder and itself, as the "
+        "destinations' does (default %(default)s)",
+    )
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``ladderjax`` command."""
     parser = _Parser(
@@ -124,6 +136,7 @@ def build_parser() -> argparse.ArgumentParser:
         default=DEFAULT_ATTEMPTS,
         help="work budget: restarts from the top (default %(default)s)",
     )
+    _add_waypoint_clearance(p)
     p.add_argument(
         "--time-limit",
         type=float,
@@ -262,6 +275,7 @@ def build_parser() -> argparse.ArgumentParser:
         default=SWEEP_MAX_ATTEMPTS,
         help="restarts per problem (default %(default)s)",
     )
+    _add_waypoint_clearance(p)
     p.add_argument(
         "--batch",
         type=int,

@@ -102,10 +102,11 @@ PLANNER_FLAGS = {
     "rungs": "--rungs",
     "seed": "--seed",
     "max_attempts": "--max-attempts",
+    "waypoint_clearance": "--waypoint-clearance",
 }
 
 
-def _planner_settings(args: argparse.Namespace) -> PlannerSettings:
+def planner_settings(args: argparse.Namespace) -> PlannerSettings:
     """The planner settings of the flags (before any setup work); a bad one is a one-line
     error naming its flag."""
     from ladderjax.planner.settings import PlannerSettings, SettingError
@@ -126,7 +127,7 @@ def _planner_settings(args: argparse.Namespace) -> PlannerSettings:
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
-    settings = _planner_settings(args)
+    settings = planner_settings(args)
     _check_at_least((("--batch", args.batch, 1), ("--rrd-stride", args.rrd_stride, 1)))
     from ladderjax.config import load_hardware
     from ladderjax.ladder.spec import LadderSpec
@@ -378,7 +379,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         task_cpus=args.task_cpus,
         task_gpus=args.task_gpus,
     )
-    settings = _planner_settings(args)
+    settings = planner_settings(args)
     physics = None
     if args.validate:
         rollout = PhysicsSettings(torque_feedforward=args.physics_feedforward)

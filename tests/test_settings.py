@@ -4,7 +4,8 @@ What is tested here: the defaults and the suite's own settings are accepted; eve
 (below its least value, out of range, NaN, inf where a finite one is needed, a bool for a
 number, a number for a bool) is one ``SettingError`` naming the field and its value, also
 through ``dataclasses.replace``; the sweep's spec refuses anything but ``PlannerSettings``; the
-``plan`` and ``sweep`` commands name their own flag for a bad setting.
+``plan`` and ``sweep`` commands name their own flag for a bad setting, and their
+``--waypoint-clearance`` flag sets that setting alone.
 """
 
 from __future__ import annotations
@@ -16,7 +17,8 @@ from typing import Any
 import pytest
 from sweep_inputs import TINY_SETTINGS
 
-from ladderjax.cli import main
+from ladderjax.arguments import build_parser
+from ladderjax.cli import main, planner_settings
 from ladderjax.errors import ConfigError
 from ladderjax.ladder.spec import LadderSpec
 from ladderjax.planner.settings import PlannerSettings, SettingError
@@ -107,3 +109,15 @@ def test_commands_name_their_flag(
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and f"{flag} = " in err[0], err
     assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("command", ["plan", "sweep"])
+def test_waypoint_clearance_flag_sets_the_planner_setting(command: str) -> None:
+    parser = build_parser()
+    default = planner_settings(parser.parse_args([command]))
+    on = planner_settings(parser.parse_args([command, "--waypoint-clearance"]))
+    off = planner_settings(parser.parse_args([command, "--no-waypoint-clearance"]))
+    assert default.waypoint_clearance is PlannerSettings().waypoint_clearance
+    assert (on.waypoint_clearance, off.waypoint_clearance) == (True, False)
+    # Only that setting differs.
+    assert dataclasses.replace(on, waypoint_clearance=off.waypoint_clearance) == off

@@ -34,6 +34,9 @@ from ladderjax.robot.root import ROOT_POS
 NEXT_LIFT = 2
 # The blocking constraint of a step whose every feasible destination has a leg around a rung.
 WRAPS_RUNG = "wraps_rung"
+# The element of a path whose bisection reached ``max_depth`` with neighbours still farther
+# apart than ``eps_rad`` (every midpoint feasible, so no constraint to name).
+TOO_LONG = "bisection depth reached"
 
 
 @dataclass
@@ -55,7 +58,7 @@ class Failure(Exception):
         constraint: The type that rejected most samples (a ``Reason`` name, ``wraps_rung``), or
             ``""`` where none did (a cutoff, nothing evaluated).
         element: Its most frequent element (``"<geom> / <geom>"``, a joint), or what happened
-            where there is no constraint (``"time limit"``, ``"none evaluated"``).
+            where there is no constraint (``"time limit"``, ``"none evaluated"``, ``TOO_LONG``).
         segment: The path segment that failed (``lift``, ``swing``, ``land``, ``shift``,
             ``too long``) for a ``path`` stage; ``""`` otherwise.
     """
@@ -466,7 +469,10 @@ def plan_primitive(
             problem.lane, knots, seg_stances, problem.body_qpos_adr, s, knot_f, knot_t, rng, guide
         )
         if path.failed is not None:
-            where = seg_names[path.failed_segment] if path.failed_segment >= 0 else "too long"
+            if path.failed_segment < 0:
+                # No midpoint failed: the bisection ran out of depth (no constraint to blame).
+                raise Failure("path", Counter(), "", TOO_LONG, segment="too long")
+            where = seg_names[path.failed_segment]
             raise failure_of(ctx, model, "path", path.failed, segment=where)
         seg_ids = [add(st, name) for st, name in segments]
         dest_id = add(s_new[j_dest], "hold")
