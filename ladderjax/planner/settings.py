@@ -102,6 +102,14 @@ class PlannerSettings:
             started from the standing leg, the stock robot's IK reaches no contact (16 of 16
             samples, also after 200 iterations), the +10 deg leg-pitch variant passes contacts,
             limits and collisions in 14 of 16 but none balances.
+        waypoint_clearance: The waypoints' IK keeps the checked pairs clear inside its least
+            squares, as the destinations' does (``--waypoint-clearance``). On by default,
+            measured (benchmarks/RESULTS.md, session 20): over the 36-ladder paper subset x
+            the stock and the modified robot at the sweep's default budget it planned more
+            primitives on 20 of the 72 problems and fewer on 1 (134 primitives against 102;
+            mounted 12 against 9, fully solved 4 against 3); without it the hands' approach
+            above a steep ladder's rung swings the fingertips into the stringers (placeHands
+            failed on 10 of the 12 ladders at 86-90 deg for the stock robot, on none with it).
     """
 
     n_samples: int = 50
@@ -127,7 +135,7 @@ class PlannerSettings:
     waypoint_posture: float = 0.1
     weight_shift: bool = True
     start_seed: bool = False
-    waypoint_clearance: bool = False
+    waypoint_clearance: bool = True
 
     def __post_init__(self) -> None:
         for name, lo in _INT_MIN.items():
