@@ -29,6 +29,7 @@ import json
 import time
 from collections import Counter
 from pathlib import Path
+from typing import Any
 
 import jax
 import jax.numpy as jnp
@@ -167,10 +168,12 @@ def main() -> None:
             np.concatenate([np.full(n_root, -np.inf), lo - q0[adr]]),
             np.concatenate([np.full(n_root, np.inf), hi - q0[adr]]),
         )
+        # scipy's stubs type ``jac`` as a method name only; a callable is documented too.
+        jacobian: Any = lambda x: np.asarray(jac(m, stance, q0j, jnp.asarray(x)))  # noqa: E731
         sol = least_squares(
             lambda x: np.asarray(fn(m, stance, q0j, jnp.asarray(x))),
             np.zeros(ictx.dof.size),
-            jac=lambda x: np.asarray(jac(m, stance, q0j, jnp.asarray(x))),
+            jac=jacobian,
             bounds=bounds,
             method="trf",
             max_nfev=a.nfev,
