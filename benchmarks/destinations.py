@@ -24,25 +24,18 @@ from collections import Counter
 from pathlib import Path
 
 import jax
+from problem_args import add_problem_args, problems_of
 
-from ladderjax.config.grid import load_grid
-from ladderjax.config.hardware import load_hardware
 from ladderjax.feasibility.check import Reason
-from ladderjax.ladder.spec import LadderSpec
 from ladderjax.planner.holdspec import free_stance
 from ladderjax.planner.run import build_setup, warm_up
 from ladderjax.planner.settings import PlannerSettings, problem_rng
 from ladderjax.planner.stages import destination_samples, sample_request
-from ladderjax.variants.hardware import HardwareVariant
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
-    ap.add_argument("--ladders", type=Path, help="ladder grid YAML (default: --incline/--spacing)")
-    ap.add_argument("--incline", type=float, nargs="*", default=[80.0])
-    ap.add_argument("--spacing", type=float, nargs="*", default=[0.25])
-    ap.add_argument("--variants", type=Path, help="hardware YAML (default: stock)")
-    ap.add_argument("--only", nargs="*", help="variant names to keep")
+    add_problem_args(ap, 80.0, 0.25)
     ap.add_argument("--samples", type=int, default=50)
     ap.add_argument("--batch", type=int, default=50)
     ap.add_argument("--seed", type=int, default=0)
@@ -51,16 +44,7 @@ def main() -> None:
     jax.config.update("jax_enable_x64", True)
     cache = Path.home() / ".cache" / "ladderjax" / "jax"
     jax.config.update("jax_compilation_cache_dir", str(cache))
-    if a.ladders is not None:
-        ladders = list(load_grid(a.ladders).ladders())
-    else:
-        ladders = [
-            LadderSpec(incline_deg=i, rung_spacing_m=s) for i in a.incline for s in a.spacing
-        ]
-    stock = [HardwareVariant(name="stock")]
-    variants = list(load_hardware(a.variants).variants) if a.variants else stock
-    if a.only:
-        variants = [v for v in variants if v.name in a.only]
+    ladders, variants = problems_of(a)
     settings = PlannerSettings(n_samples=a.samples, seed=a.seed)
     t0 = time.perf_counter()
     setup = build_setup(ladders, variants, settings, batch=a.batch)

@@ -35,22 +35,19 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 from mujoco import mjx
+from problem_args import add_problem_args, problems_of
 from scipy.optimize import least_squares
 
-from ladderjax.config.grid import load_grid
-from ladderjax.config.hardware import load_hardware
 from ladderjax.feasibility.check import CheckSettings, intended_pairs, make_context
 from ladderjax.feasibility.contact import axes_world, points_world
 from ladderjax.feasibility.holds import Stance
 from ladderjax.feasibility.pairs import pair_distances
-from ladderjax.ladder.spec import LadderSpec
 from ladderjax.planner.clearance import SAT_FUNCTIONS
 from ladderjax.planner.holdspec import free_stance
 from ladderjax.planner.ik import IKContext, integrate, make_ik_context
 from ladderjax.planner.run import build_setup
 from ladderjax.planner.settings import PlannerSettings, problem_rng
 from ladderjax.planner.stages import describe, destination_samples, request
-from ladderjax.variants.hardware import HardwareVariant
 
 
 def kinematics(m: mjx.Model, q: jax.Array) -> mjx.Data:
@@ -105,11 +102,7 @@ def contact_errors(m: mjx.Model, stance: Stance, q: jax.Array) -> tuple[jax.Arra
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
-    ap.add_argument("--ladders", type=Path, help="ladder grid YAML (default: --incline/--spacing)")
-    ap.add_argument("--incline", type=float, nargs="*", default=[78.0])
-    ap.add_argument("--spacing", type=float, nargs="*", default=[0.32])
-    ap.add_argument("--variants", type=Path, help="hardware YAML (default: stock)")
-    ap.add_argument("--only", nargs="*", help="variant names to keep")
+    add_problem_args(ap, 78.0, 0.32)
     ap.add_argument("--primitive", default="placeLFoot")
     ap.add_argument("--starts", type=int, default=32)
     ap.add_argument("--radius", type=float, default=0.6, help="perturbation of the seeds, rad")
@@ -129,17 +122,7 @@ def main() -> None:
     jax.config.update(
         "jax_compilation_cache_dir", str(Path.home() / ".cache" / "ladderjax" / "jax")
     )
-    if a.ladders is not None:
-        ladders = list(load_grid(a.ladders).ladders())
-    else:
-        ladders = [
-            LadderSpec(incline_deg=i, rung_spacing_m=s) for i in a.incline for s in a.spacing
-        ]
-    variants = (
-        list(load_hardware(a.variants).variants) if a.variants else [HardwareVariant("stock")]
-    )
-    if a.only:
-        variants = [v for v in variants if v.name in a.only]
+    ladders, variants = problems_of(a)
     settings = PlannerSettings(seed=a.seed)
     tol = CheckSettings()
     t0 = time.perf_counter()
