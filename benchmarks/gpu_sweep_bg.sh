@@ -12,6 +12,13 @@
 # background job before the sweep (the GPU to themselves; their files come back as tables.tgz);
 # SWEEP=0 runs the steps alone.
 #
+# JAX's persistent compilation cache can travel between machines of the same GPU kind (a fresh
+# machine otherwise spends ~5 minutes compiling the engine's programs before the first round):
+# with SAVE_JAX_CACHE=1 a call leaves the cache as jaxcache.tgz.part-* (15 MiB parts; run.tgz is
+# then left out, the 8-file limit), and a later call that carries a folder .jaxcache/ holding
+# those parts unpacks them into the cache first (cat .jaxcache/jaxcache.tgz.part-* | tar xz).
+# Entries are keyed on the programs, so a changed engine simply misses.
+#
 # What comes back under $OUT (8 files at most): machine.txt, engine.txt (with BENCH_BATCHES), sweep.log, results.csv,
 # resolved_config.json, run.tgz (the committed chunks and plans, arrays included, for
 # `ladderjax validate-grid` on the host), seeds.tgz (the seed sets, to carry to the next machine
@@ -32,6 +39,12 @@ if [ ! -d /tmp/site/mujoco ]; then
         --target /tmp/site .whl/*.whl >>"$OUT/machine.txt" 2>&1
 fi
 export PYTHONPATH=/tmp/site:$PWD
+JAX_CACHE="$HOME/.cache/ladderjax/jax"
+if [ -d .jaxcache ] && [ ! -f "$STATE/jaxcache_loaded" ]; then
+    mkdir -p "$JAX_CACHE"
+    cat .jaxcache/jaxcache.tgz.part-* | tar xzf - -C "$JAX_CACHE" && touch "$STATE/jaxcache_loaded"
+    echo "jax cache: $(find "$JAX_CACHE" -type f | wc -l) entries loaded" >>"$OUT/machine.txt"
+fi
 if [ -d .seeds ]; then
     mkdir -p "$HOME/.cache/ladderjax/seeds"
     for f in .seeds/*.pkl; do
@@ -93,6 +106,11 @@ while [ $(($(date +%s) - start)) -lt "$LIMIT" ]; do
 done
 save
 tar czf "$OUT/seeds.tgz" -C "$HOME/.cache/ladderjax" seeds 2>/dev/null
-[ -d "$RUN" ] && tar czf "$OUT/run.tgz" -C "$(dirname "$RUN")" "$(basename "$RUN")"
+if [ "${SAVE_JAX_CACHE:-0}" = 1 ] && [ -d "$JAX_CACHE" ]; then
+    tar czf - -C "$JAX_CACHE" . | split -b 15M - "$OUT/jaxcache.tgz.part-"
+    echo "jax cache: $(du -sh "$JAX_CACHE" | cut -f1) in $(ls "$OUT"/jaxcache.tgz.part-* | wc -l) parts" >>"$OUT/machine.txt"
+elif [ -d "$RUN" ]; then
+    tar czf "$OUT/run.tgz" -C "$(dirname "$RUN")" "$(basename "$RUN")"
+fi
 echo "call ended at +$(($(date +%s) - start)) s; sweep alive: $(alive && echo yes || echo no)" >>"$OUT/sweep.log"
 exit 0
