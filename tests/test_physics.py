@@ -46,7 +46,12 @@ STRONG_GRIP = HardwareVariant(name="grip10", finger_torque_nm=10.0, thumb_torque
 WEAK_GRIP = HardwareVariant(name="grip0.05", finger_torque_nm=0.05, thumb_torque_nm=0.1)
 
 # MJX vs MuJoCo C: settings both run (pairs: what MJX can afford; short timings: a 1.5 s test).
+# The tolerances below were measured with the robot build's 0.05 rad servos; with the stiffer
+# validation default (0.01 rad) lane 0 parts by ~8e-5 within 0.7 s instead of round-off (the
+# stiffer servos amplify the engines' integrator difference described in the test), so the
+# engines are compared with the build's servos (None).
 MJX_SETTINGS = PhysicsSettings(
+    servo_saturation_rad=None,
     contacts="pairs",
     solver_iterations=4,
     ls_iterations=8,
@@ -343,3 +348,37 @@ def test_feedforward_targets_give_the_planned_torques(place_hands: Plan) -> None
         free = np.abs(expected) < 0.99 * limit  # saturated servos clamp (none expected here)
         assert free.all()
         np.testing.assert_allclose(force, expected, atol=1e-6)
+
+
+def test_servo_saturation_sets_the_body_servos_stiffness(place_hands: Plan) -> None:
+    ladder = ladder_from_dict(place_hands.ladder)
+    weak = dataclasses.replace(WEAK, name="weak")
+
+    def stiffness(settings: PhysicsSettings, variant: HardwareVariant) -> dict[str, float]:
+        m = physics_model(ladder, variant, settings)
+        out = {}
+        for name in BODY_JOINTS:
+            a = m.actuator(name)
+            # A position servo: force = kp (target - q) - kv qdot, within the torque limit.
+            assert m.actuator_biasprm[a.id, 1] == pytest.approx(-m.actuator_gainprm[a.id, 0])
+            out[name] = m.actuator_gainprm[a.id, 0] * settings_sat(settings) / a.forcerange[1]
+        return out
+
+    def settings_sat(settings: PhysicsSettings) -> float:
+        return settings.servo_saturation_rad or 0.05
+
+    for variant in (STOCK, weak):
+        for sat in (0.05, 0.02, 0.01):
+            ratios = stiffness(PhysicsSettings(servo_saturation_rad=sat), variant)
+            # The limit is reached at ``sat`` of error, for every body joint (and torque scale).
+            assert all(r == pytest.approx(1.0) for r in ratios.values()), (variant.name, sat)
+    # None keeps the robot build's servos: limit / 0.05 rad on the stock robot.
+    kept = stiffness(PhysicsSettings(servo_saturation_rad=None), STOCK)
+    assert all(r == pytest.approx(1.0) for r in kept.values())
+    m_soft = physics_model(ladder, STOCK, PhysicsSettings(servo_saturation_rad=0.05))
+    m_stiff = physics_model(ladder, STOCK, PhysicsSettings(servo_saturation_rad=0.01))
+    knee = m_soft.actuator("LKP").id
+    assert m_stiff.actuator_gainprm[knee, 0] == pytest.approx(5 * m_soft.actuator_gainprm[knee, 0])
+    for bad in (0.0, -0.02, 2.0, math.nan):
+        with pytest.raises(SpecError, match="servo_saturation_rad"):
+            PhysicsSettings(servo_saturation_rad=bad)

@@ -1,11 +1,13 @@
 """The execution model of physics validation: the scene a plan runs in, compiled for the engine.
 
-What the robot is (from :mod:`ladderjax.robot.hubo`, unchanged here): one position servo (PD)
-per body joint, stiffness ``joints.*.maxtorque / servo_saturation_rad`` (the torque limit is
-reached at 0.05 rad of error), critical damping, force-limited to ``joints.*.maxtorque`` (times
-the variant's ``joint_torque_scale``); joint armature from the gear ratios.
+What the robot is (from :mod:`ladderjax.robot.hubo`): one position servo (PD) per body joint,
+critical damping, force-limited to ``joints.*.maxtorque`` (times the variant's
+``joint_torque_scale``); joint armature from the gear ratios.
 
 What validation changes:
+
+* body servos: stiffness limit / ``PhysicsSettings.servo_saturation_rad`` (the robot build's
+  0.05 rad of error at the limit sags the loaded joints; the default is measured, see there);
 
 * friction: every robot geom gets ``PhysicsSettings.friction`` (method.md: 2.0); the variant's
   own friction (0.4, the planner's) is replaced;
@@ -37,7 +39,7 @@ from ladderjax.physics.contact_pairs import use_pairs
 from ladderjax.physics.hand_contact import harden_hand_contacts
 from ladderjax.physics.settings import PhysicsSettings
 from ladderjax.robot.hubo import RobotBuild
-from ladderjax.robot.names import FINGER_ACTUATORS, SIDES
+from ladderjax.robot.names import BODY_JOINTS, FINGER_ACTUATORS, SIDES
 from ladderjax.variants.hardware import HardwareVariant
 
 
@@ -73,6 +75,11 @@ def physics_spec(
     """
     scene = scene_spec(ladder, dataclasses.replace(variant, friction=settings.friction), build)
     spec = scene.spec
+    if settings.servo_saturation_rad is not None:
+        for name in BODY_JOINTS:
+            act = spec.actuator(name)
+            limit = float(act.forcerange[1])
+            act.set_to_position(kp=limit / settings.servo_saturation_rad, dampratio=1.0)
     for side in SIDES:
         for name in FINGER_ACTUATORS[side]:
             act = spec.actuator(name)

@@ -128,6 +128,16 @@ class PhysicsSettings:
         grip_ramp_s: Time over which the finger targets move during that pause.
         end_hold_s: The last configuration is held this long at the end.
         horizon_s: Stop the rollout after this much simulated time (``None``: the whole plan).
+        servo_saturation_rad: Position error at which a body joint's servo reaches its torque
+            limit (stiffness = limit / this, critical damping), replacing the robot build's
+            0.05 rad (:class:`ladderjax.robot.hubo.RobotBuild`) in the validation model; ``None``
+            keeps the build's. The sources give no gains for the Hubo-II+'s joint servos, so
+            the default is measured: benchmarks/servo_gains.py on the 36 plans of three or more
+            primitives of the H100 subset sweep (benchmarks/RESULTS.md, "Servo stiffness"),
+            10 N m fingers: at 0.05 rad 95 of 204 planned primitives completed, 19 of 36
+            mounts, 1 of 20 full climbs; at 0.02 rad 151, 25, 12; at 0.01 rad 168, 28, 13 (the
+            plans' torques fed forward add 2 primitives and 1 mount at 0.01 rad). A geared
+            joint holding its position within 0.01 rad at full torque.
         finger_saturation_rad: Finger position error at which a finger motor reaches its torque
             limit: the real hand is current-controlled (``hands.actuation_real``), so the closed
             fingers squeeze with their limit torque; the servo gain is limit / this.
@@ -159,6 +169,7 @@ class PhysicsSettings:
     grip_ramp_s: float = 0.3
     end_hold_s: float = 1.0
     horizon_s: float | None = None
+    servo_saturation_rad: float | None = 0.01
     finger_saturation_rad: float = 0.05
     torque_feedforward: bool = False
     hand_contact: HandContact | None = field(default_factory=HandContact)
@@ -184,6 +195,8 @@ class PhysicsSettings:
         check_number("end_hold_s", self.end_hold_s, 0.0, 600.0)
         if self.horizon_s is not None:
             check_number("horizon_s", self.horizon_s, 1e-3, 1e5)
+        if self.servo_saturation_rad is not None:
+            check_number("servo_saturation_rad", self.servo_saturation_rad, 1e-3, 1.0)
         check_number("finger_saturation_rad", self.finger_saturation_rad, 1e-3, 1.0)
         if self.timestep_s is not None:
             check_number("timestep_s", self.timestep_s, 1e-6, 1.0)
