@@ -144,7 +144,8 @@ class PhysicsSettings:
         torque_feedforward: Feed each configuration's planned joint torques (the equilibrium
             LP's, ``Plan.torques_nm``) forward through the servo targets (offset by torque /
             stiffness), so loaded joints hold the plan instead of sagging until their error
-            makes the torque (0.05 rad at the limit). Off by default: the LP's torques go with
+            makes the torque (``servo_saturation_rad`` at the limit). Off by default: at
+            0.01 rad it adds 2 of 204 primitives ("Servo stiffness"); the LP's torques go with
             one of many contact force distributions, and an arm whose hand cannot give the
             planned force (a hand on top of a rung pulled) then moves instead of a leg sagging;
             measured in benchmarks/RESULTS.md ("Servo sag").
