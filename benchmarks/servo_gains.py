@@ -6,15 +6,16 @@ comparison over the subset's plans. The sources give no gains for the Hubo-II+'s
 this measurement: every plan of ``--results`` with at least ``--min-planned`` primitives, rolled
 out in MuJoCo C (the validation defaults: friction 2.0, every contact, 100 iterations) with the
 joint servos saturating at each ``--saturations`` error (stiffness = torque limit / saturation,
-:class:`ladderjax.robot.hubo.RobotBuild`), with and without the plan's torques fed forward
+``PhysicsSettings.servo_saturation_rad``), with and without the plan's torques fed forward
 (``PhysicsSettings.torque_feedforward``), with the plans' own hands or ``--finger-nm``.
 
 Prints one row per setting: primitives completed in physics (sum over the plans), mounts and full
 climbs completed, the moving limbs' reach error and the supports' slip at the primitives'
 ends (median and 90th percentile over the planned primitives), and the first failure modes.
-Outcomes, not timings (deterministic: one rollout each).
+Outcomes, not timings (deterministic: one rollout each). RUN_DIR is a sweep folder with its
+plans (the docs' copies leave the plans out).
 
-    python benchmarks/servo_gains.py --results docs/paper_subset36_gpu_s21/run \
+    python benchmarks/servo_gains.py --results RUN_DIR \
         --saturations 0.05 0.02 0.01 --finger-nm 10 --threads 2
 """
 
@@ -34,7 +35,6 @@ from ladderjax.physics.model import variant_from_dict
 from ladderjax.physics.settings import PhysicsSettings
 from ladderjax.physics.validate import validate_plans
 from ladderjax.planner.plan_file import load_plan
-from ladderjax.robot.hubo import RobotBuild
 
 
 def main() -> None:
@@ -74,12 +74,10 @@ def main() -> None:
     print("|---:|---|---:|---:|---:|---|---|---|---:|")
     for sat in args.saturations:
         for ff in ffs:
-            settings = PhysicsSettings(torque_feedforward=ff)
+            settings = PhysicsSettings(servo_saturation_rad=sat, torque_feedforward=ff)
             t0 = time.perf_counter()
-            build = RobotBuild(servo_saturation_rad=sat)
             outcomes = [
-                row[0]
-                for row in validate_plans(plans, None, settings, threads=args.threads, build=build)
+                row[0] for row in validate_plans(plans, None, settings, threads=args.threads)
             ]
             wall = time.perf_counter() - t0
             completed = [o.primitives_completed for o in outcomes]

@@ -35,6 +35,7 @@ from ladderjax.physics.settings import PhysicsSettings
 from ladderjax.physics.validate import Rollout, rollout_plans, validate_plan, validate_plans
 from ladderjax.planner.plan import Plan, stances_in
 from ladderjax.planner.plan_file import load_plan, save_plan
+from ladderjax.robot.hubo import RobotBuild
 from ladderjax.robot.names import BODY_JOINTS
 from ladderjax.variants.hardware import HardwareVariant
 
@@ -365,7 +366,7 @@ def test_servo_saturation_sets_the_body_servos_stiffness(place_hands: Plan) -> N
         return out
 
     def settings_sat(settings: PhysicsSettings) -> float:
-        return settings.servo_saturation_rad or 0.05
+        return settings.servo_saturation_rad or RobotBuild().servo_saturation_rad
 
     for variant in (STOCK, weak):
         for sat in (0.05, 0.02, 0.01):

@@ -68,7 +68,9 @@ def physics_spec(
         ladder: The ladder.
         variant: The hardware variant (its friction is replaced by ``settings.friction``).
         settings: Physics settings.
-        build: Robot build options.
+        build: Robot build options (its ``servo_saturation_rad`` counts only where
+            ``settings.servo_saturation_rad`` is None: the settings' replaces the body servos'
+            stiffness).
 
     Returns:
         The edited spec, not compiled.
