@@ -40,12 +40,19 @@ $(VENV)/.created:
 	$(BIN)/python -m pip install -q --upgrade pip
 	touch $@
 
+# pip byte-compiles what it installs on one core; compileall does it on every core (about 10 s
+# less of a 2-core laptop's first run: benchmarks/RESULTS.md, session 22).
+PIP_INSTALL := $(BIN)/python -m pip install -q --no-compile
+COMPILE_ALL := $(BIN)/python -m compileall -q -j 0 $(VENV)/lib
+
 $(VENV)/.installed-run: pyproject.toml $(VENV)/.created
-	$(BIN)/python -m pip install -q -e .
+	$(PIP_INSTALL) -e .
+	$(COMPILE_ALL) >/dev/null || echo "compileall: some files were not byte-compiled (they run from source)"
 	touch $@
 
 $(VENV)/.installed-test: pyproject.toml $(VENV)/.created
-	$(BIN)/python -m pip install -q -e '.[dev,notebook]'
+	$(PIP_INSTALL) -e '.[dev,notebook]'
+	$(COMPILE_ALL) >/dev/null || echo "compileall: some files were not byte-compiled (they run from source)"
 	touch $@ $(VENV)/.installed-run
 
 clean:
