@@ -62,6 +62,18 @@ GRIP_FLAGS: tuple[tuple[str, str, float, str], ...] = (
 )
 
 
+# The validation model's servo stiffness (PhysicsSettings.servo_saturation_rad; its default,
+# 0.01 rad, is measured: benchmarks/RESULTS.md, "Servo stiffness").
+SERVO_HELP = (
+    "position error, rad, at which a body joint's servo reaches its torque limit in the "
+    "validation model (default 0.01; the robot build's is 0.05)"
+)
+
+
+def _add_servo_saturation(p: argparse.ArgumentParser, flag: str = "--servo-saturation") -> None:
+    p.add_argument(flag, type=float, default=None, metavar="RAD", help=SERVO_HELP)
+
+
 def _add_validate_grid(sub: argparse._SubParsersAction) -> None:
     """``validate-grid RESULTS_DIR``: the paper's physics validation of a sweep's plans."""
     p = sub.add_parser(
@@ -94,6 +106,7 @@ def _add_validate_grid(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--backend", choices=["mujoco", "mjx"], default="mujoco")
     p.add_argument("--threads", type=int, default=1, help="MuJoCo C rollout threads")
+    _add_servo_saturation(p)
 
 
 def _add_waypoint_clearance(p: argparse.ArgumentParser) -> None:
@@ -163,6 +176,7 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="feed the plan's joint torques forward through the servo targets (no sag)",
     )
+    _add_servo_saturation(p)
     p.add_argument("--rrd", type=Path, default=None, help="also write a rerun recording here")
     p.add_argument("--rrd-stride", type=int, default=1, help="record every n-th rollout state")
     _add_validate_grid(sub)
@@ -306,6 +320,7 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="--validate with the plans' joint torques fed forward through the servo targets",
     )
+    _add_servo_saturation(p, "--physics-servo-saturation")
     p.add_argument(
         "--devices",
         default="all",

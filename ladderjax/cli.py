@@ -36,6 +36,7 @@ from ladderjax.arguments import (
 from ladderjax.errors import ConfigError, LadderjaxError, SpecError, field_error
 
 if TYPE_CHECKING:
+    from ladderjax.physics import PhysicsSettings
     from ladderjax.planner.settings import PlannerSettings
     from ladderjax.sweep import SweepResult, SweepStart
 
@@ -174,15 +175,30 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     return 0
 
 
+def _physics_settings(flags: dict[str, str], **fields: object) -> PhysicsSettings:
+    """The rollout settings of some flags (a ``None`` keeps the field's default); a value
+    out of range is a one-line error naming its flag (``flags``: field -> flag)."""
+    from ladderjax.physics import PhysicsSettings
+
+    try:
+        return PhysicsSettings(**{k: v for k, v in fields.items() if v is not None})  # type: ignore[arg-type]
+    except LadderjaxError as e:
+        name = getattr(e, "field", "")
+        value, allowed = getattr(e, "value", None), getattr(e, "allowed", str(e))
+        raise field_error(ConfigError, flags.get(name, name), value, allowed) from None
+
+
 def _cmd_validate(args: argparse.Namespace) -> int:
-    from ladderjax.physics import PhysicsSettings, rollout_plans
+    from ladderjax.physics import rollout_plans
     from ladderjax.planner.plan_file import load_plan
 
     _check_at_least((("--threads", args.threads, 1), ("--rrd-stride", args.rrd_stride, 1)))
-    try:
-        settings = PhysicsSettings(friction=args.friction, torque_feedforward=args.feedforward)
-    except LadderjaxError as e:
-        raise ConfigError(f"--friction: {e}") from None
+    settings = _physics_settings(
+        {"friction": "--friction", "servo_saturation_rad": "--servo-saturation"},
+        friction=args.friction,
+        torque_feedforward=args.feedforward,
+        servo_saturation_rad=args.servo_saturation,
+    )
     path = Path(args.plan)
     if path.is_dir():
         path = path / "plan.json"
@@ -215,7 +231,6 @@ def _cmd_validate(args: argparse.Namespace) -> int:
 
 
 def _cmd_validate_grid(args: argparse.Namespace) -> int:
-    from ladderjax.physics import PhysicsSettings
     from ladderjax.sweep.grip_protocol import GripProtocol, run_grip_protocol
 
     _check_at_least((("--threads", args.threads, 1),))
@@ -223,7 +238,11 @@ def _cmd_validate_grid(args: argparse.Namespace) -> int:
     flags = {name: flag for flag, name, _, _ in GRIP_FLAGS} | {"per_round": "--per-round"}
     try:
         protocol = GripProtocol(
-            PhysicsSettings(friction=args.friction),
+            _physics_settings(
+                {"friction": "--friction", "servo_saturation_rad": "--servo-saturation"},
+                friction=args.friction,
+                servo_saturation_rad=args.servo_saturation,
+            ),
             **fields,
             per_round=args.per_round,
             search=args.search,
@@ -315,6 +334,7 @@ def _check_validate_flags(args: argparse.Namespace) -> None:
         ("--physics-backend", args.physics_backend),
         ("--physics-threads", args.physics_threads),
         ("--physics-feedforward", args.physics_feedforward or None),
+        ("--physics-servo-saturation", args.physics_servo_saturation),
     ):
         if value is not None and not args.validate:
             raise field_error(ConfigError, flag, value, "it only with --validate")
@@ -352,7 +372,6 @@ def _print_sweep(result: SweepResult) -> None:
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
-    from ladderjax.physics import PhysicsSettings
     from ladderjax.sweep import (
         DEFAULT_SWEEP_VARIANTS,
         Execution,
@@ -382,7 +401,11 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     settings = planner_settings(args)
     physics = None
     if args.validate:
-        rollout = PhysicsSettings(torque_feedforward=args.physics_feedforward)
+        rollout = _physics_settings(
+            {"servo_saturation_rad": "--physics-servo-saturation"},
+            torque_feedforward=args.physics_feedforward,
+            servo_saturation_rad=args.physics_servo_saturation,
+        )
         physics = SweepPhysics(rollout, args.physics_backend or "mujoco")
     variants_file = DEFAULT_VARIANTS if args.variants is None else args.variants
     names = args.variant

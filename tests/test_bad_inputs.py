@@ -267,6 +267,8 @@ FLAG_CASES: dict[str, Case] = {
     "validate --rrd-stride 0": _flags(*VALIDATE, "--rrd-stride", "0"),
     "validate --friction nan": _flags(*VALIDATE, "--friction", "nan"),
     "validate --friction -1": _flags(*VALIDATE, "--friction", "-1"),
+    "validate --servo-saturation 0": _flags(*VALIDATE, "--servo-saturation", "0"),
+    "validate --servo-saturation nan": _flags(*VALIDATE, "--servo-saturation", "nan"),
     "validate no such plan": _flags("validate", "{out}/plan.json"),
 }
 

@@ -216,6 +216,7 @@ def test_command_writes_the_columns(tmp_path: Path, capsys) -> None:
         (["validate-grid", "{sweep}", "--real-finger-nm", "inf"], "--real-finger-nm = inf"),
         (["validate-grid", "{sweep}", "--per-round", "0"], "--per-round = 0"),
         (["validate-grid", "{sweep}", "--threads", "0"], "--threads = 0"),
+        (["validate-grid", "{sweep}", "--servo-saturation", "2"], "--servo-saturation = 2.0"),
         (["validate-grid", "{noplan}"], "results.plan_path = "),
         (["validate-grid", "{badtable}"], "results.n_planned"),
     ],

@@ -319,6 +319,12 @@ def test_validate_command(capsys) -> None:
     assert main(["validate", str(plan), "--feedforward"]) == 0
     fed = capsys.readouterr().out
     assert "1/1 planned primitives completed" in fed and fed != out
+    # --servo-saturation reaches the rollout: the robot build's softer servos sag elsewhere.
+    assert main(["validate", str(plan), "--servo-saturation", "0.05"]) == 0
+    soft = capsys.readouterr().out
+    assert "placeHands" in soft and soft != out
+    assert main(["validate", str(plan), "--servo-saturation", "0.01"]) == 0
+    assert capsys.readouterr().out == out  # the default, given
     assert main(["validate", "no/such/plan.json"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "PLAN" in err[0] and "no/such/plan.json" in err[0]

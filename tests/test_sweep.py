@@ -374,6 +374,18 @@ BAD_INPUTS = [
         ["--physics-feedforward = True", "--validate"],
     ),
     (
+        "servo saturation without --validate",
+        None,
+        ["--physics-servo-saturation", "0.02"],
+        ["--physics-servo-saturation = 0.02", "--validate"],
+    ),
+    (
+        "servo saturation out of range",
+        None,
+        ["--validate", "--physics-servo-saturation", "0"],
+        ["--physics-servo-saturation = 0.0", "[0.001, 1]"],
+    ),
+    (
         "physics threads 0",
         None,
         ["--validate", "--physics-threads", "0"],
