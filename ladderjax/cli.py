@@ -183,9 +183,15 @@ def _physics_settings(flags: dict[str, str], **fields: object) -> PhysicsSetting
     try:
         return PhysicsSettings(**{k: v for k, v in fields.items() if v is not None})  # type: ignore[arg-type]
     except LadderjaxError as e:
-        name = getattr(e, "field", "")
-        value, allowed = getattr(e, "value", None), getattr(e, "allowed", str(e))
-        raise field_error(ConfigError, flags.get(name, name), value, allowed) from None
+        raise _flag_error(e, flags) from None
+
+
+def _flag_error(e: LadderjaxError, flags: dict[str, str]) -> LadderjaxError:
+    """A settings error as one line naming the command-line flag of its field (``flags``:
+    field -> flag; a field not in it keeps its name)."""
+    name = getattr(e, "field", "")
+    value, allowed = getattr(e, "value", None), getattr(e, "allowed", str(e))
+    return field_error(ConfigError, flags.get(name, name), value, allowed)
 
 
 def _cmd_validate(args: argparse.Namespace) -> int:
@@ -235,24 +241,20 @@ def _cmd_validate_grid(args: argparse.Namespace) -> int:
 
     _check_at_least((("--threads", args.threads, 1),))
     fields = {name: getattr(args, flag[2:].replace("-", "_")) for flag, name, _, _ in GRIP_FLAGS}
-    flags = {name: flag for flag, name, _, _ in GRIP_FLAGS} | {"per_round": "--per-round"}
+    flags = {name: flag for flag, name, _, _ in GRIP_FLAGS} | {
+        "per_round": "--per-round",
+        "friction": "--friction",
+        "servo_saturation_rad": "--servo-saturation",
+    }
+    physics = _physics_settings(
+        flags, friction=args.friction, servo_saturation_rad=args.servo_saturation
+    )
     try:
         protocol = GripProtocol(
-            _physics_settings(
-                {"friction": "--friction", "servo_saturation_rad": "--servo-saturation"},
-                friction=args.friction,
-                servo_saturation_rad=args.servo_saturation,
-            ),
-            **fields,
-            per_round=args.per_round,
-            search=args.search,
-            backend=args.backend,
+            physics, **fields, per_round=args.per_round, search=args.search, backend=args.backend
         )
     except LadderjaxError as e:  # name the flag, not the setting
-        name = getattr(e, "field", "")
-        flag = "--friction" if name == "friction" else flags.get(name, name)
-        value, allowed = getattr(e, "value", None), getattr(e, "allowed", str(e))
-        raise field_error(ConfigError, flag, value, allowed) from None
+        raise _flag_error(e, flags) from None
 
     def progress(done: int, total: int) -> None:
         if sys.stderr.isatty():

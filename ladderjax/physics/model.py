@@ -29,6 +29,7 @@ What validation changes:
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Sequence
 from typing import Any
 
 import mujoco
@@ -56,6 +57,13 @@ def variant_from_dict(d: dict[str, Any]) -> HardwareVariant:
     return HardwareVariant(**d)
 
 
+def _saturate_at(spec: mujoco.MjSpec, actuators: Sequence[str], error_rad: float) -> None:
+    """Position servos (critically damped) reaching their force limit at ``error_rad``."""
+    for name in actuators:
+        act = spec.actuator(name)
+        act.set_to_position(kp=float(act.forcerange[1]) / error_rad, dampratio=1.0)
+
+
 def physics_spec(
     ladder: LadderSpec,
     variant: HardwareVariant,
@@ -78,15 +86,9 @@ def physics_spec(
     scene = scene_spec(ladder, dataclasses.replace(variant, friction=settings.friction), build)
     spec = scene.spec
     if settings.servo_saturation_rad is not None:
-        for name in BODY_JOINTS:
-            act = spec.actuator(name)
-            limit = float(act.forcerange[1])
-            act.set_to_position(kp=limit / settings.servo_saturation_rad, dampratio=1.0)
+        _saturate_at(spec, BODY_JOINTS, settings.servo_saturation_rad)
     for side in SIDES:
-        for name in FINGER_ACTUATORS[side]:
-            act = spec.actuator(name)
-            limit = float(act.forcerange[1])
-            act.set_to_position(kp=limit / settings.finger_saturation_rad, dampratio=1.0)
+        _saturate_at(spec, FINGER_ACTUATORS[side], settings.finger_saturation_rad)
     if settings.timestep_s is not None:
         spec.option.timestep = settings.timestep_s
     spec.option.iterations = settings.solver_iterations
