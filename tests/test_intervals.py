@@ -178,10 +178,14 @@ def test_ladder_success_counts_seeds_per_ladder() -> None:
 # --- summary and figure -------------------------------------------------------------------------
 
 
-def _by_seeds(solved: dict[str, tuple[int, int]]) -> pd.DataFrame:
-    """One ladder; per variant (k, n): n seeds of which the first k are fully solved."""
+def _by_seeds(
+    solved: dict[str, tuple[int, int]], mounted: dict[str, int] | None = None
+) -> pd.DataFrame:
+    """One ladder; per variant (k, n): n seeds of which the first k are fully solved, and the
+    first ``mounted[variant]`` (default k) mounted."""
+    m = mounted or {}
     rows = [
-        _row(v, 0, 0, 7 if seed < k else 2, seed)
+        _row(v, 0, 0, 7 if seed < k else 3 if seed < m.get(v, k) else 2, seed)
         for v, (k, n) in solved.items()
         for seed in range(n)
     ]
@@ -195,10 +199,23 @@ def test_summary_says_when_variants_are_within_the_intervals() -> None:
         assert "## Success with 95% intervals" in text
     assert "| stock | 20 | 0/20 (0.0%) [0.0%, 16.1%] |" in apart
     assert "| legpitch+10 | 20 | 20/20 (100.0%) [83.9%, 100.0%] |" in apart
-    assert f"- legpitch+10 vs stock: fully solved 20/20 vs 0/20: {APART}." in apart
+    assert (
+        f"- legpitch+10 vs stock: fully solved 20/20 vs 0/20: {APART}; "
+        f"mounted 20/20 vs 0/20: {APART}."
+    ) in apart
     assert WITHIN not in apart
-    assert f"- legpitch+10 vs stock: fully solved 2/3 vs 1/3: {WITHIN}." in within
+    assert (
+        f"- legpitch+10 vs stock: fully solved 2/3 vs 1/3: {WITHIN}; mounted 2/3 vs 1/3: {WITHIN}."
+    ) in within
     assert APART not in within
+    # The same fully solved shares, the mounted ones apart: each outcome has its verdict.
+    mixed = summary_markdown(
+        _by_seeds({"stock": (1, 20), "legpitch+10": (2, 20)}, mounted={"legpitch+10": 20})
+    )
+    assert (
+        f"- legpitch+10 vs stock: fully solved 2/20 vs 1/20: {WITHIN}; "
+        f"mounted 20/20 vs 1/20: {APART}."
+    ) in mixed
     # The section sits after the summary, before the variants, and links the figure.
     assert within.index("## Summary") < within.index("## Success") < within.index("## Variants")
     assert "![solved shares with intervals](intervals.png)" in within
@@ -213,7 +230,9 @@ def test_pairs_against_baseline_or_all() -> None:
     lines = intervals_markdown(
         df.assign(variant=np.where(df["variant"].to_numpy() == "stock", "s", "l"))
     )
-    assert f"- s vs l: fully solved 0/20 vs 20/20: {APART}." in lines
+    assert (
+        f"- s vs l: fully solved 0/20 vs 20/20: {APART}; mounted 0/20 vs 20/20: {APART}." in lines
+    )
     single = intervals_markdown(_by_seeds({"stock": (1, 3)}))
     assert "One variant: nothing to compare." in single
 

@@ -51,6 +51,20 @@ def compared_pairs(variants: Sequence[str], baseline: str = "stock") -> list[tup
     return list(combinations(names, 2))
 
 
+def _compared(ra: pd.Series, rb: pd.Series, outcome: str) -> str:
+    """``fully solved 5/36 vs 2/36: <WITHIN or APART>`` for one outcome of two variants' rows of
+    :func:`variant_success`."""
+    overlap = intervals_overlap(
+        float(ra[f"{outcome}_low"]),
+        float(ra[f"{outcome}_high"]),
+        float(rb[f"{outcome}_low"]),
+        float(rb[f"{outcome}_high"]),
+    )
+    k_a, n_a, k_b, n_b = (int(r[c]) for r in (ra, rb) for c in (f"n_{outcome}", "n_runs"))
+    counts = f"{k_a}/{n_a} vs {k_b}/{n_b}"
+    return f"{_OUTCOME_LABELS[outcome]} {counts}: {WITHIN if overlap else APART}"
+
+
 def _share(k: int, n: int, low: float, high: float) -> str:
     return f"{k}/{n} ({100.0 * k / n:.1f}%) [{100.0 * low:.1f}%, {100.0 * high:.1f}%]"
 
@@ -61,8 +75,8 @@ def intervals_markdown(
     """The section "Success with 95% intervals" (lines, ending with a blank one).
 
     Per variant: fully solved and mounted runs ``k/n``, share, and Wilson interval; then one
-    line per compared pair (:func:`compared_pairs`) saying whether their fully-solved intervals
-    overlap (:data:`WITHIN`) or not (:data:`APART`).
+    line per compared pair (:func:`compared_pairs`) saying, for the fully solved and for the
+    mounted share, whether their intervals overlap (:data:`WITHIN`) or not (:data:`APART`).
 
     Args:
         df: Results table (validated here).
@@ -95,17 +109,8 @@ def intervals_markdown(
     if not pairs:
         lines.append("One variant: nothing to compare.")
     for a, b in pairs:
-        ra, rb = rows.loc[a], rows.loc[b]
-        overlap = intervals_overlap(
-            float(ra["fully_solved_low"]),
-            float(ra["fully_solved_high"]),
-            float(rb["fully_solved_low"]),
-            float(rb["fully_solved_high"]),
-        )
-        lines.append(
-            f"- {a} vs {b}: fully solved {int(ra['n_fully_solved'])}/{int(ra['n_runs'])} vs "
-            f"{int(rb['n_fully_solved'])}/{int(rb['n_runs'])}: {WITHIN if overlap else APART}."
-        )
+        verdicts = "; ".join(_compared(rows.loc[a], rows.loc[b], outcome) for outcome in OUTCOMES)
+        lines.append(f"- {a} vs {b}: {verdicts}.")
     if pairs:
         lines += [
             "",
