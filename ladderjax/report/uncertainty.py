@@ -51,18 +51,21 @@ def compared_pairs(variants: Sequence[str], baseline: str = "stock") -> list[tup
     return list(combinations(names, 2))
 
 
-def _compared(ra: pd.Series, rb: pd.Series, outcome: str) -> str:
-    """``fully solved 5/36 vs 2/36: <WITHIN or APART>`` for one outcome of two variants' rows of
-    :func:`variant_success`."""
+def _compared(rows: pd.DataFrame, a: str, b: str, outcome: str) -> str:
+    """``fully solved 5/36 vs 2/36: <WITHIN or APART>`` for one outcome of variants ``a`` and
+    ``b`` of :func:`variant_success` indexed by variant."""
+
+    def value(variant: str, col: str) -> float:
+        return float(rows.at[variant, col])
+
     overlap = intervals_overlap(
-        float(ra[f"{outcome}_low"]),
-        float(ra[f"{outcome}_high"]),
-        float(rb[f"{outcome}_low"]),
-        float(rb[f"{outcome}_high"]),
+        value(a, f"{outcome}_low"),
+        value(a, f"{outcome}_high"),
+        value(b, f"{outcome}_low"),
+        value(b, f"{outcome}_high"),
     )
-    k_a, n_a, k_b, n_b = (int(r[c]) for r in (ra, rb) for c in (f"n_{outcome}", "n_runs"))
-    counts = f"{k_a}/{n_a} vs {k_b}/{n_b}"
-    return f"{_OUTCOME_LABELS[outcome]} {counts}: {WITHIN if overlap else APART}"
+    k_a, n_a, k_b, n_b = (int(value(v, c)) for v in (a, b) for c in (f"n_{outcome}", "n_runs"))
+    return f"{_OUTCOME_LABELS[outcome]} {k_a}/{n_a} vs {k_b}/{n_b}: {WITHIN if overlap else APART}"
 
 
 def _share(k: int, n: int, low: float, high: float) -> str:
@@ -109,7 +112,7 @@ def intervals_markdown(
     if not pairs:
         lines.append("One variant: nothing to compare.")
     for a, b in pairs:
-        verdicts = "; ".join(_compared(rows.loc[a], rows.loc[b], outcome) for outcome in OUTCOMES)
+        verdicts = "; ".join(_compared(rows, a, b, outcome) for outcome in OUTCOMES)
         lines.append(f"- {a} vs {b}: {verdicts}.")
     if pairs:
         lines += [
