@@ -28,6 +28,7 @@ SWEEP_BATCH = 32
 SWEEP_CHUNK = {"batched": 4, "sequential": 1}
 PLAN_BATCH = 64
 WAYPOINT_CLEARANCE = PlannerSettings.waypoint_clearance
+REPAIR_CLEARANCE = PlannerSettings.repair_clearance
 
 
 class _Parser(argparse.ArgumentParser):
@@ -109,13 +110,20 @@ def _add_validate_grid(sub: argparse._SubParsersAction) -> None:
     _add_servo_saturation(p)
 
 
-def _add_waypoint_clearance(p: argparse.ArgumentParser) -> None:
+def _add_clearance_flags(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--waypoint-clearance",
         action=argparse.BooleanOptionalAction,
         default=WAYPOINT_CLEARANCE,
         help="the waypoints' IK keeps the robot clear of the ladder and itself, as the "
         "destinations' does (default %(default)s)",
+    )
+    p.add_argument(
+        "--repair-clearance",
+        action=argparse.BooleanOptionalAction,
+        default=REPAIR_CLEARANCE,
+        help="the IK that repairs an infeasible path midpoint keeps the robot clear of the "
+        "ladder and itself (default %(default)s)",
     )
 
 
@@ -149,7 +157,7 @@ def build_parser() -> argparse.ArgumentParser:
         default=DEFAULT_ATTEMPTS,
         help="work budget: restarts from the top (default %(default)s)",
     )
-    _add_waypoint_clearance(p)
+    _add_clearance_flags(p)
     p.add_argument(
         "--time-limit",
         type=float,
@@ -289,7 +297,7 @@ def build_parser() -> argparse.ArgumentParser:
         default=SWEEP_MAX_ATTEMPTS,
         help="restarts per problem (default %(default)s)",
     )
-    _add_waypoint_clearance(p)
+    _add_clearance_flags(p)
     p.add_argument(
         "--batch",
         type=int,

@@ -104,6 +104,7 @@ PLANNER_FLAGS = {
     "seed": "--seed",
     "max_attempts": "--max-attempts",
     "waypoint_clearance": "--waypoint-clearance",
+    "repair_clearance": "--repair-clearance",
 }
 
 

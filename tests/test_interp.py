@@ -8,6 +8,7 @@ the stance) each midpoint is checked at, the failure it reports and the repair i
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable
 
 import numpy as np
@@ -177,6 +178,18 @@ def test_a_repair_takes_the_feasible_sample_closest_to_the_midpoint() -> None:
     np.testing.assert_array_equal(path.q[1], repair.q_init[best])
     # Perturbations grow to the repair radius and stay inside it.
     assert dist.max() <= 0.2 + 1e-12
+    # The projection and (by default) the repair run the IK without clearance residuals;
+    # ``repair_clearance`` turns them on for the repair alone, the same draws otherwise.
+    assert not engine.requests[0].clearance and not repair.clearance
+    engine_c = FakeEngine(ok=lambda q, tag: abs(q[7] - 0.5) >= 0.01)
+    gen = interpolate(
+        0, [_knot(0.0, 0, 0, 0), _knot(1.0, 0, 0, 0)], [_tagged(1)], BODY,
+        dataclasses.replace(s, repair_clearance=True), rng=np.random.default_rng(3),
+    )  # fmt: skip
+    assert _drive(gen, engine_c).failed is None
+    projection_c, repair_c = engine_c.requests[:2]
+    assert not projection_c.clearance and repair_c.clearance
+    np.testing.assert_array_equal(repair_c.q_init, repair.q_init)
 
 
 def test_a_segment_still_too_long_at_the_largest_depth_fails_with_no_one_to_blame() -> None:

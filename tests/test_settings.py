@@ -5,7 +5,7 @@ What is tested here: the defaults and the suite's own settings are accepted; eve
 number, a number for a bool) is one ``SettingError`` naming the field and its value, also
 through ``dataclasses.replace``; the sweep's spec refuses anything but ``PlannerSettings``; the
 ``plan`` and ``sweep`` commands name their own flag for a bad setting, and their
-``--waypoint-clearance`` flag sets that setting alone.
+``--waypoint-clearance`` and ``--repair-clearance`` flags set their setting alone.
 """
 
 from __future__ import annotations
@@ -112,12 +112,14 @@ def test_commands_name_their_flag(
 
 
 @pytest.mark.parametrize("command", ["plan", "sweep"])
-def test_waypoint_clearance_flag_sets_the_planner_setting(command: str) -> None:
+@pytest.mark.parametrize("field", ["waypoint_clearance", "repair_clearance"])
+def test_clearance_flags_set_their_planner_setting(command: str, field: str) -> None:
     parser = build_parser()
+    flag = "--" + field.replace("_", "-")
     default = planner_settings(parser.parse_args([command]))
-    on = planner_settings(parser.parse_args([command, "--waypoint-clearance"]))
-    off = planner_settings(parser.parse_args([command, "--no-waypoint-clearance"]))
-    assert default.waypoint_clearance is PlannerSettings().waypoint_clearance
-    assert (on.waypoint_clearance, off.waypoint_clearance) == (True, False)
+    on = planner_settings(parser.parse_args([command, flag]))
+    off = planner_settings(parser.parse_args([command, "--no-" + flag[2:]]))
+    assert getattr(default, field) is getattr(PlannerSettings(), field)
+    assert (getattr(on, field), getattr(off, field)) == (True, False)
     # Only that setting differs.
-    assert dataclasses.replace(on, waypoint_clearance=off.waypoint_clearance) == off
+    assert dataclasses.replace(on, **{field: getattr(off, field)}) == off

@@ -143,7 +143,7 @@ def _repair(
         iters=s.dest_iters,
         mode="any",
         retract=True,
-        clearance=False,
+        clearance=s.repair_clearance,
     )
     ok = np.flatnonzero(resp.feasible & resp.evaluated)
     if ok.size == 0:

@@ -62,7 +62,7 @@ _REAL_RANGE = {
     "com_shift_weight": (0.0, False, math.inf),
     "waypoint_posture": (0.0, False, math.inf),
 }
-_BOOLS = ("guide_paths", "weight_shift", "waypoint_clearance", "start_seed")
+_BOOLS = ("guide_paths", "weight_shift", "waypoint_clearance", "start_seed", "repair_clearance")
 
 
 @dataclass(frozen=True)
@@ -110,6 +110,10 @@ class PlannerSettings:
             mounted 12 against 9, fully solved 4 against 3); without it the hands' approach
             above a steep ladder's rung swings the fingertips into the stringers (placeHands
             failed on 10 of the 12 ladders at 86-90 deg for the stock robot, on none with it).
+        repair_clearance: The IK that repairs an infeasible path midpoint (``repair_samples``
+            perturbations, :mod:`ladderjax.planner.interp`) keeps the checked pairs clear inside
+            its least squares (``--repair-clearance``); the midpoints' projections stay without
+            (their neighbours must converge). Off by default: not yet measured to plan more.
     """
 
     n_samples: int = 50
@@ -136,6 +140,7 @@ class PlannerSettings:
     weight_shift: bool = True
     start_seed: bool = False
     waypoint_clearance: bool = True
+    repair_clearance: bool = False
 
     def __post_init__(self) -> None:
         for name, lo in _INT_MIN.items():
