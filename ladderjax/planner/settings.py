@@ -113,7 +113,9 @@ class PlannerSettings:
         repair_clearance: The IK that repairs an infeasible path midpoint (``repair_samples``
             perturbations, :mod:`ladderjax.planner.interp`) keeps the checked pairs clear inside
             its least squares (``--repair-clearance``); the midpoints' projections stay without
-            (their neighbours must converge). Off by default: not yet measured to plan more.
+            (their neighbours must converge). Off by default although it planned more on the
+            10 ladders of benchmarks/RESULTS.md (session 23): the sharded sweep's test
+            (tests/test_scaleout.py) did not yet pass with it on.
     """
 
     n_samples: int = 50
