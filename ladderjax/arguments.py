@@ -302,7 +302,8 @@ def build_parser() -> argparse.ArgumentParser:
         "--batch",
         type=int,
         default=None,
-        help=f"samples per compiled call (default {SWEEP_BATCH}; 1 with --mode sequential)",
+        help=f"samples per compiled call and device (default {SWEEP_BATCH}; 1 with --mode "
+        "sequential)",
     )
     p.add_argument(
         "--validate",

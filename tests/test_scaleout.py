@@ -9,10 +9,11 @@ the reference's saved plans (``sweep_inputs.StoredPlans``: their mechanics are u
 
 - with ``XLA_FLAGS=--xla_force_host_platform_device_count=4`` (a subprocess), ``--devices all``
   shards the planner's engine over several host devices (3 on a 2-core machine: one intra-op
-  thread must stay free, ``ladderjax.sweep.devices``) with the batch padded to a multiple of
-  them, and the table equals the reference row for row (timing aside), every plan
-  configuration for configuration, bit for bit; MJX rollouts sharded over them (5 lanes on 3
-  devices) give the unsharded trajectories to 1e-9 relative and the same outcomes;
+  thread must stay free, ``ladderjax.sweep.devices``), each device taking the batch (its
+  program the one-device program's shape), and the table equals the reference row for row
+  (timing aside), every plan configuration for configuration, bit for bit; MJX rollouts
+  sharded over them (5 lanes on 3 devices) give the unsharded trajectories to 1e-9 relative
+  and the same outcomes;
 - a local Ray cluster (``ray.init(num_cpus=1)``: one worker process, which builds the grid's
   setup once) runs the sweep from the command line (``--backend ray``, one task of the 4
   problems, planned for real): the same table, progress through the same bar;
@@ -135,7 +136,6 @@ def test_sharded_sweep_equals_the_unsharded_one(
     assert done.returncode == 0, done.stderr[-3000:]
     n_devices = execution_of(out)["devices"]
     assert n_devices == min(FORCED_DEVICES, cpu_device_limit(FORCED_DEVICES)) >= 2
-    assert 16 % n_devices != 0 or n_devices == 4  # with 3 devices the batch is padded to 18
     pd.testing.assert_frame_equal(
         untimed(read_results(out / "results.parquet")), untimed(reference_table(reference))
     )

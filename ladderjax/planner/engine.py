@@ -9,11 +9,15 @@ checked again, as the paper's Algorithm 1 does. The drivers that feed it many pl
 requests live in :mod:`ladderjax.planner.drivers`.
 
 With ``devices`` (several local devices), each compiled call shards its sample axis over a 1-D
-mesh of them (``jax.sharding.NamedSharding``; the stacked model replicated on every device), the
-batch rounded up to a multiple of the device count. Padded rows are copies of a real row whose
-results are dropped, and no sample's computation involves another's: on CPU the same requests
-gave bit-identical responses on one and three devices (``tests/test_scaleout.py``). With one
-device (or ``None``) nothing is sharded.
+mesh of them (``jax.sharding.NamedSharding``; the stacked model replicated on every device), each
+device taking ``batch`` samples per call (a call: ``batch`` x the device count). Each device then
+runs the one-device program's shape: XLA's code for another batch shape rounds differently
+(~1e-16 in a pair distance), and the planner's discrete choices (the IK's closest candidate
+pairs, the feasible sample it keeps) can turn that into other plans (session 24: a destination's
+IK 0.35 rad apart after a top-k near-tie, with 6 rows per device against 16). Padded rows are
+copies of a real row whose results are dropped, and no sample's computation involves another's:
+on CPU the same requests give bit-identical responses on one and three devices
+(``tests/test_scaleout.py``). With one device (or ``None``) nothing is sharded.
 On the CPU backend (forced host devices) see :mod:`ladderjax.sweep.devices` for how many devices
 a sharded call may span.
 """
@@ -82,8 +86,9 @@ class Engine:
         stacked: The problems' models, one lane each (same structure).
         ctx: Feasibility context of the structure.
         ictx: IK context of the structure.
-        batch: Samples per compiled call (requests are chunked and padded to it; with several
-            devices, rounded up to a multiple of their number: ``padded_batch``).
+        batch: Samples per compiled call (requests are chunked and padded to it); with several
+            devices, per device (``padded_batch``: ``batch`` x their number), so that every
+            device runs the one-device program's shape (module docstring).
         weights: IK weights; ``retract_weights`` those of the retraction.
         retract_iters: Iterations of the retraction.
         devices: Local devices to shard each call's samples over (``None`` or one device:
@@ -116,7 +121,7 @@ class Engine:
         w, wr = self.weights, self.retract_weights
         mesh = axis_mesh(self.devices, BATCH_AXIS)
         self.n_devices = 1 if mesh is None else mesh.size
-        self.padded_batch = -(-self.batch // self.n_devices) * self.n_devices
+        self.padded_batch = self.batch * self.n_devices
 
         w_plain = w._replace(clearance=0.0)
 
