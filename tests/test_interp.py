@@ -161,7 +161,7 @@ def test_an_infeasible_midpoint_without_repair_fails_its_segment() -> None:
 def test_a_repair_takes_the_feasible_sample_closest_to_the_midpoint() -> None:
     # The one midpoint of level 1 (joint 7 at 0.5) is infeasible where |q7 - 0.5| < 0.01.
     engine = FakeEngine(ok=lambda q, tag: abs(q[7] - 0.5) >= 0.01)
-    s = _settings(eps_rad=0.75, repair_samples=12, repair_radius_rad=0.2)
+    s = _settings(eps_rad=0.75, repair_samples=12, repair_radius_rad=0.2, repair_clearance=False)
     gen = interpolate(
         0, [_knot(0.0, 0, 0, 0), _knot(1.0, 0, 0, 0)], [_tagged(1)], BODY, s,
         rng=np.random.default_rng(3),
@@ -178,8 +178,8 @@ def test_a_repair_takes_the_feasible_sample_closest_to_the_midpoint() -> None:
     np.testing.assert_array_equal(path.q[1], repair.q_init[best])
     # Perturbations grow to the repair radius and stay inside it.
     assert dist.max() <= 0.2 + 1e-12
-    # The projection and (by default) the repair run the IK without clearance residuals;
-    # ``repair_clearance`` turns them on for the repair alone, the same draws otherwise.
+    # Without ``repair_clearance`` the projection and the repair run the IK without clearance
+    # residuals; with it (the default) the repair alone has them, the same draws otherwise.
     assert not engine.requests[0].clearance and not repair.clearance
     engine_c = FakeEngine(ok=lambda q, tag: abs(q[7] - 0.5) >= 0.01)
     gen = interpolate(

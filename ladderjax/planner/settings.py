@@ -113,9 +113,10 @@ class PlannerSettings:
         repair_clearance: The IK that repairs an infeasible path midpoint (``repair_samples``
             perturbations, :mod:`ladderjax.planner.interp`) keeps the checked pairs clear inside
             its least squares (``--repair-clearance``); the midpoints' projections stay without
-            (their neighbours must converge). Off by default although it planned more on the
-            10 ladders of benchmarks/RESULTS.md (session 23): the sharded sweep's test
-            (tests/test_scaleout.py) did not yet pass with it on.
+            (their neighbours must converge). On by default since session 24, measured
+            (benchmarks/RESULTS.md, session 23): on the 10 ladders the paper's modified robot
+            mounted but did not climb in docs/design_map it fully solved 6 against 0 and
+            planned 57 primitives against 42, fewer on none.
     """
 
     n_samples: int = 50
@@ -142,7 +143,7 @@ class PlannerSettings:
     weight_shift: bool = True
     start_seed: bool = False
     waypoint_clearance: bool = True
-    repair_clearance: bool = False
+    repair_clearance: bool = True
 
     def __post_init__(self) -> None:
         for name, lo in _INT_MIN.items():
