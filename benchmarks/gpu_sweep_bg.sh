@@ -45,6 +45,11 @@ if [ -d .jaxcache ] && [ ! -f "$STATE/jaxcache_loaded" ]; then
     cat .jaxcache/jaxcache.tgz.part-* | tar xzf - -C "$JAX_CACHE" && touch "$STATE/jaxcache_loaded"
     echo "jax cache: $(find "$JAX_CACHE" -type f | wc -l) entries loaded" >>"$OUT/machine.txt"
 fi
+# Seed sets committed as tarballs (benchmarks/seeds/*.tgz, each holding seeds/*.pkl) and any carried
+# in .seeds/ join the seed cache; entries keyed on other seed code simply miss.
+for t in benchmarks/seeds/*.tgz; do
+    [ -e "$t" ] && mkdir -p "$HOME/.cache/ladderjax" && tar xzf "$t" -C "$HOME/.cache/ladderjax"
+done
 if [ -d .seeds ]; then
     mkdir -p "$HOME/.cache/ladderjax/seeds"
     for f in .seeds/*.pkl; do
