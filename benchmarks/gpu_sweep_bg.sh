@@ -3,7 +3,7 @@
 # background (setsid, --resume) and watches it; a later call on the same warm machine finds it
 # still running and watches on, so the models, tracing and compile are paid once (a resume in a
 # new process pays them again). If the process is gone (a fresh machine), the call resumes the
-# sweep from the committed chunks it carried (RUN_TGZ). Run on the device machine from the repo
+# sweep from the committed chunks it carried (RUN_TGZ: a folder holding run.tgz.part-*). Run on the device machine from the repo
 # root:
 #
 #   LADDERS=sweeps/paper_subset9.yaml LIMIT=560 bash benchmarks/gpu_sweep_bg.sh
@@ -20,9 +20,11 @@
 # Entries are keyed on the programs, so a changed engine simply misses.
 #
 # What comes back under $OUT (8 files at most): machine.txt, engine.txt (with BENCH_BATCHES), sweep.log, results.csv,
-# resolved_config.json, run.tgz (the committed chunks and plans, arrays included, for
-# `ladderjax validate-grid` on the host), seeds.tgz (the seed sets, to carry to the next machine
-# in .seeds/), timeline.txt (elapsed seconds at each committed chunk).
+# resolved_config.json, run.tgz.part-* (the committed chunks and plans, arrays included, in 15 MiB
+# parts that the device's file limit lets back: `cat run.tgz.part-* | tar xzf -`, for
+# `ladderjax validate-grid` on the host), timing.json (where the sweep's time went:
+# ladderjax.sweep.continuous.timing_record), timeline.txt (elapsed seconds at each committed
+# chunk), and with SAVE_SEEDS=1 seeds.tgz (the seed cache, to commit under benchmarks/seeds/).
 set -u
 export PYTHONUNBUFFERED=1 XLA_PYTHON_CLIENT_PREALLOCATE=false
 OUT=${OUT:-/tmp/out}
@@ -74,8 +76,8 @@ alive() { [ -f "$STATE/pid" ] && kill -0 "$(cat "$STATE/pid")" 2>/dev/null; }
 if alive; then
     echo "$(date -u +%T) call at +0 s: the sweep of pid $(cat "$STATE/pid") is still running" >>"$STATE/sweep.log"
 elif [ ! -f "$STATE/done" ]; then
-    if [ ! -d "$RUN" ] && [ -n "${RUN_TGZ:-}" ] && [ -f "$RUN_TGZ" ]; then
-        mkdir -p "$(dirname "$RUN")" && tar xzf "$RUN_TGZ" -C "$(dirname "$RUN")"
+    if [ ! -d "$RUN" ] && [ -n "${RUN_TGZ:-}" ] && [ -d "$RUN_TGZ" ]; then
+        mkdir -p "$(dirname "$RUN")" && cat "$RUN_TGZ"/run.tgz.part-* | tar xzf - -C "$(dirname "$RUN")"
     fi
     echo "$(date -u +%T) starting the sweep" >>"$STATE/sweep.log"
     [ -f "$STATE/t0" ] || date +%s >"$STATE/t0"
@@ -102,6 +104,7 @@ save() {
         ls -l --time-style=+%s "$RUN/chunks" | awk -v t0="$t0" 'NR>1{print $6-t0, $7}' | sort -n >"$OUT/timeline.txt"
     fi
     [ -f "$RUN/results.csv" ] && cp "$RUN/results.csv" "$RUN/resolved_config.json" "$OUT/"
+    [ -f "$RUN/timing.json" ] && cp "$RUN/timing.json" "$OUT/"
     [ -d "$STATE/tables" ] && tar czf "$OUT/tables.tgz" -C "$STATE" tables
 }
 while [ $(($(date +%s) - start)) -lt "$LIMIT" ]; do
@@ -110,12 +113,12 @@ while [ $(($(date +%s) - start)) -lt "$LIMIT" ]; do
     sleep 10
 done
 save
-tar czf "$OUT/seeds.tgz" -C "$HOME/.cache/ladderjax" seeds 2>/dev/null
+[ "${SAVE_SEEDS:-0}" = 1 ] && tar czf "$OUT/seeds.tgz" -C "$HOME/.cache/ladderjax" seeds 2>/dev/null
 if [ "${SAVE_JAX_CACHE:-0}" = 1 ] && [ -d "$JAX_CACHE" ]; then
     tar czf - -C "$JAX_CACHE" . | split -b 15M - "$OUT/jaxcache.tgz.part-"
     echo "jax cache: $(du -sh "$JAX_CACHE" | cut -f1) in $(ls "$OUT"/jaxcache.tgz.part-* | wc -l) parts" >>"$OUT/machine.txt"
 elif [ -d "$RUN" ]; then
-    tar czf "$OUT/run.tgz" -C "$(dirname "$RUN")" "$(basename "$RUN")"
+    tar czf - -C "$(dirname "$RUN")" "$(basename "$RUN")" | split -b 15M - "$OUT/run.tgz.part-"
 fi
 echo "call ended at +$(($(date +%s) - start)) s; sweep alive: $(alive && echo yes || echo no)" >>"$OUT/sweep.log"
 exit 0

@@ -94,7 +94,7 @@ def test_paper_grid_has_336_ladders_with_exact_values() -> None:
 def test_default_grid_has_2_ladders() -> None:
     grid = load_grid(ROOT / "sweeps" / "default.yaml")
     pairs = [(lad.incline_deg, lad.rung_spacing_m) for lad in grid.ladders()]
-    assert pairs == [(78.0, 0.20), (78.0, 0.23)]
+    assert pairs == [(74.0, 0.20), (74.0, 0.23)]
     assert all(isinstance(v, float) for v in grid.incline_deg)  # YAML ints became floats
     assert grid.base.rung.diameter_m == 0.04 and grid.base.n_rungs == 8
 

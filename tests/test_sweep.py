@@ -271,6 +271,22 @@ def test_continuous_batching_gives_the_lockstep_table(
         assert [p.state for p in plan.primitives] == [p.state for p in ref.primitives]
     record = json.loads((out / "resolved_config.json").read_text())["config"]
     assert record["execution"]["window"] == 3
+    # Where the time went (timing.json, rewritten at each commit): the reference planner was
+    # built before this sweep, so its models and seed sets are not counted; every program's
+    # padded rows are whole batches, its real rows fewer.
+    timing = json.loads((out / "timing.json").read_text())
+    assert timing["chunks_committed"] == N_ROWS // 2
+    assert timing["models_s"] == timing["seeds_s"] == 0.0 <= timing["warm_up_s"]
+    programs = timing["programs"]
+    assert {"ik", "check"} <= set(programs), programs
+    for use in programs.values():
+        assert 0 < use["rows"] <= use["padded_rows"] == use["calls"] * timing["padded_batch"]
+        assert use["fill"] == pytest.approx(use["rows"] / use["padded_rows"])
+        assert use["seconds"] > 0.0
+    assert timing["evaluations"] >= timing["rounds"] >= 1
+    assert 0.0 < timing["engine_s"] <= timing["elapsed_s"]
+    spent = timing["warm_up_s"] + timing["engine_s"]
+    assert timing["host_s"] == pytest.approx(timing["elapsed_s"] - spent)
 
 
 def test_out_of_memory_halves_the_chunk(small_sweep: Path, inputs: Path, tmp_path: Path) -> None:

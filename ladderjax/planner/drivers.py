@@ -51,6 +51,8 @@ class Lockstep:
         self._planners: dict[Hashable, Planner] = {}
         self._pending: dict[Hashable, Request] = {}
         self._done: list[tuple[Hashable, object]] = []
+        self.rounds = 0  # rounds stepped
+        self.evaluations = 0  # engine evaluations (one per group of requests in a round)
 
     @property
     def live(self) -> int:
@@ -97,6 +99,8 @@ class Lockstep:
             )
             groups.setdefault(flags, []).append(j)
         responses: list[Response | None] = [None] * len(reqs)
+        self.rounds += 1
+        self.evaluations += len(groups)
         for members in groups.values():
             merged = concat([reqs[j] for j in members])
             resp = self.engine.evaluate(merged)

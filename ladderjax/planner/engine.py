@@ -60,6 +60,35 @@ RETRACT_WEIGHTS = IKWeights(collision=1.0, collision_self=True, polish_iters=4, 
 BATCH_AXIS = "batch"
 
 
+@dataclass
+class ProgramUse:
+    """What an engine's calls of one program cost: calls, the real and the padded rows they
+    carried (their ratio: how full the batches were), and wall seconds (host to numpy results,
+    the device's work included: the results are waited for)."""
+
+    calls: int = 0
+    rows: int = 0
+    padded_rows: int = 0
+    seconds: float = 0.0
+
+    def add(self, rows: int, padded_rows: int, seconds: float) -> None:
+        self.calls += 1
+        self.rows += rows
+        self.padded_rows += padded_rows
+        self.seconds += seconds
+
+    def since(self, before: ProgramUse | None) -> ProgramUse:
+        """The use after ``before`` (an earlier copy of this one; None: all of it)."""
+        if before is None:
+            return dataclasses.replace(self)
+        return ProgramUse(
+            self.calls - before.calls,
+            self.rows - before.rows,
+            self.padded_rows - before.padded_rows,
+            self.seconds - before.seconds,
+        )
+
+
 def _gather(stacked: StackedModel, lane: jax.Array) -> mjx.Model:
     return jax.tree_util.tree_map(
         lambda x, a: x if a is None else x[lane], stacked.model, stacked.in_axes
@@ -220,17 +249,23 @@ class Engine:
         self.calls = 0
         self.samples = 0
         self.seconds = 0.0
+        self.programs_used: dict[str, ProgramUse] = {}
 
     def on_devices(self, devices: Sequence[Device] | None) -> Engine:
         """The same engine sharding its calls over ``devices`` (compiles anew on first use)."""
         return dataclasses.replace(self, devices=None if devices is None else tuple(devices))
 
-    def _chunks(self, fn: Callable, k: int, *arrays, static: Sequence = ()) -> list[np.ndarray]:
+    def _chunks(
+        self, name: str, fn: Callable, k: int, *arrays, static: Sequence = ()
+    ) -> list[np.ndarray]:
         """Run ``fn`` over ``k`` rows in chunks of ``self.padded_batch``, the last one padded
-        with copies of its first row (results dropped); numpy results."""
+        with copies of its first row (results dropped); numpy results. Counted under ``name``
+        in :attr:`programs_used`."""
         outs: list[list[np.ndarray]] = []
         size = self.padded_batch
+        use = self.programs_used.setdefault(name, ProgramUse())
         for s in range(0, k, size):
+            t0 = time.perf_counter()
             idx = np.arange(s, min(s + size, k))
             pad = np.concatenate([idx, np.full(size - idx.size, idx[0])])
             args = [rows(a, pad) for a in arrays]
@@ -238,6 +273,7 @@ class Engine:
             res = res if isinstance(res, tuple) else (res,)
             outs.append([np.asarray(r)[: idx.size] for r in res])
             self.calls += 1
+            use.add(idx.size, size, time.perf_counter() - t0)
         return [np.concatenate(parts) for parts in zip(*outs, strict=True)]
 
     def _check_both(self, lane, stance, also, q) -> tuple[np.ndarray, ...]:
@@ -249,14 +285,14 @@ class Engine:
         n = 1 + len(extra)
         if n == 1:
             feas, reason, worst, margin, forces, torques = self._chunks(
-                self._check, k, lane, stance, q
+                "check", self._check, k, lane, stance, q
             )
             failed = np.where(feas, -1, 0)
             return feas, reason, worst, margin, forces.reshape(k, -1, 3), torques, failed
         all_lane = np.concatenate([lane] * n)
         every = jax.tree_util.tree_map(lambda *a: np.concatenate(a), stance, *extra)
         feas, reason, worst, margin, forces, torques = self._chunks(
-            self._check, n * k, all_lane, every, np.concatenate([q] * n)
+            "check", self._check, n * k, all_lane, every, np.concatenate([q] * n)
         )
         feas_by = feas.reshape(n, k)
         ok = np.asarray(feas_by.all(axis=0))
@@ -285,13 +321,15 @@ class Engine:
         if req.iters > 0:
             ik = self._ik_of(req)
             name = "ik" if req.clearance else "ik_plain"
-            out[name] = lambda: self._chunks(ik, k, *args, static=(req.iters, *scales))
-        retract = lambda: self._chunks(self._retract, k, *args, static=scales)  # noqa: E731
+            out[name] = lambda: self._chunks(name, ik, k, *args, static=(req.iters, *scales))
+        retract = lambda: self._chunks("retract", self._retract, k, *args, static=scales)  # noqa: E731
         if not self._one:
             out["retract"] = retract
         elif "ik" not in out:  # one solver: the retraction is the IK's program
             out["ik"] = retract
-        out["check"] = lambda: self._chunks(self._check, k, req.lane, req.stance, req.q_init)
+        out["check"] = lambda: self._chunks(
+            "check", self._check, k, req.lane, req.stance, req.q_init
+        )
         return out
 
     def _ik_of(self, req: Request) -> Callable:
@@ -304,6 +342,7 @@ class Engine:
         k = req.lane.shape[0]
         if req.iters > 0:
             (q,) = self._chunks(
+                "ik" if req.clearance else "ik_plain",
                 self._ik_of(req),
                 k,
                 req.lane,
@@ -322,6 +361,7 @@ class Engine:
             idx = np.flatnonzero(collided)
             sub = take(req, idx)
             (q_r,) = self._chunks(
+                "retract",
                 self._retract,
                 idx.size,
                 sub.lane,

@@ -10,6 +10,11 @@ the local executor's) and the driver hands over the next chunk, whose problems j
 round. A problem's plan does not depend on who shares its rounds (every sample is evaluated on
 its own), so the table equals the lockstep one, chunk size and window aside.
 
+After each commit it writes ``timing.json`` in the results folder (:func:`timing_record`): where
+this process's wall time went (the models and seed sets, the warm-up compile, each engine
+program's calls, seconds and how full its padded batches were, the host's share), which the
+results do not depend on.
+
 Out of memory in a round: the oldest chunk in flight is handed back as
 :class:`~ladderjax.sweep.chunk.OutOfMemory` (its planners dropped, nothing of it committed),
 so the driver's one policy applies (:mod:`ladderjax.sweep.driver`); the other chunks go on.
@@ -17,6 +22,10 @@ so the driver's one policy applies (:mod:`ladderjax.sweep.driver`); the other ch
 
 from __future__ import annotations
 
+import dataclasses
+import json
+import os
+import time
 from collections.abc import Hashable, Sequence
 from pathlib import Path
 from types import TracebackType
@@ -24,6 +33,7 @@ from typing import TYPE_CHECKING
 
 from ladderjax.errors import LadderjaxError
 from ladderjax.planner.drivers import Lockstep
+from ladderjax.planner.engine import ProgramUse
 from ladderjax.planner.plan import Plan
 from ladderjax.sweep.chunk import ChunkOutcome, OutOfMemory, commit_planned, is_out_of_memory
 from ladderjax.sweep.driver import Chunk
@@ -67,6 +77,10 @@ class ContinuousExecutor:
         self._chunks: dict[int, Chunk] = {}  # in flight, by submission number
         self._plans: dict[int, dict[int, Plan]] = {}
         self._next = 0
+        self._t0: float | None = None
+        self._committed = 0
+        self._used_before: dict[str, ProgramUse] = {}
+        self._counted = (True, True)  # (the setup, the warm-up) happen in this sweep
 
     def __enter__(self) -> ContinuousExecutor:
         return self
@@ -84,11 +98,19 @@ class ContinuousExecutor:
         return "the first round builds the models and compiles the planner"
 
     def submit(self, chunk: Chunk) -> None:
+        first = self._t0 is None
+        if first:  # this executor's clock starts (the planner and its engine may be shared)
+            self._t0 = time.perf_counter()
+            self._counted = (not self.planner.is_built, not self.planner.is_warm)
         if self._driver is None:
             self._driver = Lockstep(self.planner.engine)
         n, self._next = self._next, self._next + 1
         self._chunks[n], self._plans[n] = tuple(chunk), {}
-        for i, planner in enumerate(self.planner.planners(chunk)):
+        planners = self.planner.planners(chunk)  # the first call warms the engine up
+        if first:  # the engine's counts from here on are this sweep's
+            used = self.planner.engine.programs_used
+            self._used_before = {k: dataclasses.replace(v) for k, v in used.items()}
+        for i, planner in enumerate(planners):
             self._driver.add((n, i), planner)
 
     def _drop(self, n: int) -> None:
@@ -118,4 +140,62 @@ class ContinuousExecutor:
                 self._plans[c][i] = plan
         chunk, by_index = self._chunks.pop(n), self._plans.pop(n)
         plans = [by_index[i] for i in range(len(chunk))]
-        return commit_planned(self.spec, self.out, chunk, plans, self.physics_threads, self.devices)
+        outcome = commit_planned(
+            self.spec, self.out, chunk, plans, self.physics_threads, self.devices
+        )
+        self._committed += 1
+        assert self._t0 is not None
+        record = timing_record(
+            self.planner,
+            self._driver,
+            time.perf_counter() - self._t0,
+            self._committed,
+            self._used_before,
+            *self._counted,
+        )
+        tmp = self.out / "timing.json.tmp"
+        tmp.write_text(json.dumps(record, indent=1) + "\n")
+        os.replace(tmp, self.out / "timing.json")
+        return outcome
+
+
+def timing_record(
+    planner: GridPlanner,
+    driver: Lockstep,
+    elapsed_s: float,
+    chunks: int,
+    used_before: dict[str, ProgramUse] | None = None,
+    built_here: bool = True,
+    warmed_here: bool = True,
+) -> dict:
+    """Where a continuous sweep's wall time went so far: ``elapsed_s`` since its first chunk
+    was submitted, of it the grid's setup (models and seed sets; where ``built_here``, else 0)
+    and the warm-up compile (where ``warmed_here``, else 0), and each engine
+    program's calls since ``used_before`` (the engine's counts when the sweep started;
+    ``fill``: real rows over padded rows); ``host_s`` is the rest (the planners' Python between
+    rounds, merging and splitting requests, committing rows)."""
+    setup = planner.setup()
+    before = used_before or {}
+    used = {k: u.since(before.get(k)) for k, u in sorted(planner.engine.programs_used.items())}
+    programs = {
+        name: dataclasses.asdict(u) | {"fill": u.rows / max(u.padded_rows, 1)}
+        for name, u in used.items()
+        if u.calls > 0
+    }
+    engine_s = sum(u.seconds for u in used.values())
+    engine = planner.engine
+    models_s, seeds_s = (setup.build_s, setup.seeds_s) if built_here else (0.0, 0.0)
+    warm_up_s = planner.warm_up_s if warmed_here else 0.0
+    return {
+        "elapsed_s": elapsed_s,
+        "chunks_committed": chunks,
+        "models_s": models_s,
+        "seeds_s": seeds_s,
+        "warm_up_s": warm_up_s,
+        "rounds": driver.rounds,
+        "evaluations": driver.evaluations,
+        "engine_s": engine_s,
+        "host_s": elapsed_s - models_s - seeds_s - warm_up_s - engine_s,
+        "programs": programs,
+        "padded_batch": engine.padded_batch,
+    }

@@ -53,6 +53,7 @@ class GridPlanner:
         self.devices = None if devices is None else tuple(devices)
         self._setup: Setup | None = None
         self._warm = False
+        self.warm_up_s = 0.0
 
     def setup(self) -> Setup:
         """The grid's setup (built on the first call)."""
@@ -67,6 +68,16 @@ class GridPlanner:
             log.info("built the grid's setup in %.1f s", time.perf_counter() - t0)
         return self._setup
 
+    @property
+    def is_built(self) -> bool:
+        """Whether the grid's setup (models, seed sets, engine) is built."""
+        return self._setup is not None
+
+    @property
+    def is_warm(self) -> bool:
+        """Whether the engine was warmed up (:meth:`planners`; :attr:`warm_up_s` its seconds)."""
+        return self._warm
+
     def _problem(self, setup: Setup, p: SweepProblem) -> Problem:
         """The setup's problem of ``p`` (build_setup is variant-major: v * len(ladders) + l)."""
         return setup.problems[p.variant_index * len(self.spec.ladders) + p.ladder_index]
@@ -77,7 +88,7 @@ class GridPlanner:
         continuous executor drives on :attr:`engine`."""
         setup = self.setup()
         if not self._warm:
-            warm_up(setup, self.spec.settings)
+            self.warm_up_s = warm_up(setup, self.spec.settings)
             self._warm = True
         out = []
         for p in problems:
