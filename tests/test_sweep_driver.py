@@ -21,6 +21,7 @@ On 2 variants x 2 ladders x 2 seeds (8 problems; ``tests/sweep_inputs.py``) with
 
 from __future__ import annotations
 
+import json
 from collections import deque
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -52,7 +53,7 @@ from ladderjax.sweep import (
 from ladderjax.sweep.chunk import ChunkOutcome, commit_chunk
 from ladderjax.sweep.continuous import ContinuousExecutor
 from ladderjax.sweep.driver import after_out_of_memory, table_order, todo_problems
-from ladderjax.sweep.grid_planner import GridPlanner
+from ladderjax.sweep.grid_planner import GridPlanner, TimeSpent
 from ladderjax.sweep.store import committed_rows, done_keys, problem_key
 
 DATA = Path(__file__).parent / "data"
@@ -358,6 +359,9 @@ class _FakeGrid:
     def __init__(self, plan: Plan, engine: _RoundEngine) -> None:
         self.plan, self.engine, self.started = plan, engine, []
 
+    def time_spent(self) -> TimeSpent:
+        return TimeSpent()  # nothing built, no engine programs
+
     def planners(self, problems: Sequence[SweepProblem]):
         def one(p: SweepProblem):
             stance = stack_stances([free_stance()])
@@ -383,5 +387,9 @@ def test_continuous_executor_commits_every_problem_once_under_out_of_memory(
     rows = committed_rows(out)
     assert rows is not None and len(rows) == N_ROWS  # none lost, none twice
     assert len(set(keys_of(rows))) == N_ROWS
+    # timing.json counts the chunks committed (not the ones handed back out of memory).
+    timing = json.loads((out / "timing.json").read_text())
+    assert timing["chunks_committed"] == len(list((out / "chunks").glob("chunk-*.parquet")))
+    assert timing["programs"] == {} and timing["engine_s"] == 0.0 <= timing["elapsed_s"]
     assert sorted(set(grid.started)) == list(range(N_ROWS))
     assert_table_in_table_order(spec, out)

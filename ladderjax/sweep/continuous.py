@@ -33,11 +33,10 @@ from typing import TYPE_CHECKING
 
 from ladderjax.errors import LadderjaxError
 from ladderjax.planner.drivers import Lockstep
-from ladderjax.planner.engine import ProgramUse
 from ladderjax.planner.plan import Plan
 from ladderjax.sweep.chunk import ChunkOutcome, OutOfMemory, commit_planned, is_out_of_memory
 from ladderjax.sweep.driver import Chunk
-from ladderjax.sweep.grid_planner import GridPlanner
+from ladderjax.sweep.grid_planner import GridPlanner, TimeSpent
 from ladderjax.sweep.spec import SweepSpec
 
 if TYPE_CHECKING:
@@ -79,8 +78,7 @@ class ContinuousExecutor:
         self._next = 0
         self._t0: float | None = None
         self._committed = 0
-        self._used_before: dict[str, ProgramUse] = {}
-        self._counted = (True, True)  # (the setup, the warm-up) happen in this sweep
+        self._spent_before = TimeSpent()
 
     def __enter__(self) -> ContinuousExecutor:
         return self
@@ -101,16 +99,12 @@ class ContinuousExecutor:
         first = self._t0 is None
         if first:  # this executor's clock starts (the planner and its engine may be shared)
             self._t0 = time.perf_counter()
-            self._counted = (not self.planner.is_built, not self.planner.is_warm)
+            self._spent_before = self.planner.time_spent()
         if self._driver is None:
             self._driver = Lockstep(self.planner.engine)
         n, self._next = self._next, self._next + 1
         self._chunks[n], self._plans[n] = tuple(chunk), {}
-        planners = self.planner.planners(chunk)  # the first call warms the engine up
-        if first:  # the engine's counts from here on are this sweep's
-            used = self.planner.engine.programs_used
-            self._used_before = {k: dataclasses.replace(v) for k, v in used.items()}
-        for i, planner in enumerate(planners):
+        for i, planner in enumerate(self.planner.planners(chunk)):
             self._driver.add((n, i), planner)
 
     def _drop(self, n: int) -> None:
@@ -146,12 +140,11 @@ class ContinuousExecutor:
         self._committed += 1
         assert self._t0 is not None
         record = timing_record(
-            self.planner,
+            self._spent_before,
+            self.planner.time_spent(),
             self._driver,
             time.perf_counter() - self._t0,
             self._committed,
-            self._used_before,
-            *self._counted,
         )
         tmp = self.out / "timing.json.tmp"
         tmp.write_text(json.dumps(record, indent=1) + "\n")
@@ -160,32 +153,24 @@ class ContinuousExecutor:
 
 
 def timing_record(
-    planner: GridPlanner,
-    driver: Lockstep,
-    elapsed_s: float,
-    chunks: int,
-    used_before: dict[str, ProgramUse] | None = None,
-    built_here: bool = True,
-    warmed_here: bool = True,
+    before: TimeSpent, now: TimeSpent, driver: Lockstep, elapsed_s: float, chunks: int
 ) -> dict:
     """Where a continuous sweep's wall time went so far: ``elapsed_s`` since its first chunk
-    was submitted, of it the grid's setup (models and seed sets; where ``built_here``, else 0)
-    and the warm-up compile (where ``warmed_here``, else 0), and each engine
-    program's calls since ``used_before`` (the engine's counts when the sweep started;
-    ``fill``: real rows over padded rows); ``host_s`` is the rest (the planners' Python between
-    rounds, merging and splitting requests, committing rows)."""
-    setup = planner.setup()
-    before = used_before or {}
-    used = {k: u.since(before.get(k)) for k, u in sorted(planner.engine.programs_used.items())}
+    was submitted, of it what its planner spent between ``before`` (its first submission) and
+    ``now``: the models and seed sets and the warm-up compile (0 where the planner had them
+    before the sweep), each engine program's calls (``fill``: real rows over padded rows);
+    ``host_s`` is the rest (the planners' Python between rounds, merging and splitting
+    requests, committing rows)."""
+    used = {k: u.since(before.programs.get(k)) for k, u in sorted(now.programs.items())}
     programs = {
         name: dataclasses.asdict(u) | {"fill": u.rows / max(u.padded_rows, 1)}
         for name, u in used.items()
         if u.calls > 0
     }
     engine_s = sum(u.seconds for u in used.values())
-    engine = planner.engine
-    models_s, seeds_s = (setup.build_s, setup.seeds_s) if built_here else (0.0, 0.0)
-    warm_up_s = planner.warm_up_s if warmed_here else 0.0
+    models_s = now.models_s - before.models_s
+    seeds_s = now.seeds_s - before.seeds_s
+    warm_up_s = now.warm_up_s - before.warm_up_s
     return {
         "elapsed_s": elapsed_s,
         "chunks_committed": chunks,
@@ -197,5 +182,5 @@ def timing_record(
         "engine_s": engine_s,
         "host_s": elapsed_s - models_s - seeds_s - warm_up_s - engine_s,
         "programs": programs,
-        "padded_batch": engine.padded_batch,
+        "padded_batch": now.padded_batch,
     }

@@ -14,12 +14,12 @@ from __future__ import annotations
 import dataclasses
 import logging
 import time
-from collections.abc import Callable, Sequence
-from typing import TYPE_CHECKING
+from collections.abc import Callable, Mapping, Sequence
+from typing import TYPE_CHECKING, NamedTuple
 
 from ladderjax.errors import LadderjaxError
 from ladderjax.planner.descent import plan_problem
-from ladderjax.planner.engine import Engine
+from ladderjax.planner.engine import Engine, ProgramUse
 from ladderjax.planner.plan import Plan
 from ladderjax.planner.protocol import Planner
 from ladderjax.planner.run import Setup, build_setup, plan_all, warm_up
@@ -33,6 +33,18 @@ log = logging.getLogger(__name__)
 
 # Plans a chunk's problems (one seed): one plan each, in order.
 PlanChunk = Callable[[Sequence[SweepProblem]], list[Plan]]
+
+
+class TimeSpent(NamedTuple):
+    """What a grid planner has spent so far (:meth:`GridPlanner.time_spent`): seconds building
+    the models and the seed sets, warming the engine up, and each engine program's use (copies;
+    the warm-up's calls not among them)."""
+
+    models_s: float = 0.0
+    seeds_s: float = 0.0
+    warm_up_s: float = 0.0
+    programs: Mapping[str, ProgramUse] = {}
+    padded_batch: int = 0
 
 
 class GridPlanner:
@@ -68,15 +80,14 @@ class GridPlanner:
             log.info("built the grid's setup in %.1f s", time.perf_counter() - t0)
         return self._setup
 
-    @property
-    def is_built(self) -> bool:
-        """Whether the grid's setup (models, seed sets, engine) is built."""
-        return self._setup is not None
-
-    @property
-    def is_warm(self) -> bool:
-        """Whether the engine was warmed up (:meth:`planners`; :attr:`warm_up_s` its seconds)."""
-        return self._warm
+    def time_spent(self) -> TimeSpent:
+        """What this planner has spent so far (zeros before its setup is built)."""
+        if self._setup is None:
+            return TimeSpent()
+        engine = self._setup.engine
+        used = {k: dataclasses.replace(v) for k, v in engine.programs_used.items()}
+        setup = self._setup
+        return TimeSpent(setup.build_s, setup.seeds_s, self.warm_up_s, used, engine.padded_batch)
 
     def _problem(self, setup: Setup, p: SweepProblem) -> Problem:
         """The setup's problem of ``p`` (build_setup is variant-major: v * len(ladders) + l)."""
@@ -88,7 +99,11 @@ class GridPlanner:
         continuous executor drives on :attr:`engine`."""
         setup = self.setup()
         if not self._warm:
+            used = setup.engine.programs_used
+            before = {k: dataclasses.replace(v) for k, v in used.items()}
             self.warm_up_s = warm_up(setup, self.spec.settings)
+            used.clear()  # the warm-up's calls are counted in warm_up_s, not as the programs' use
+            used.update(before)
             self._warm = True
         out = []
         for p in problems:
