@@ -110,8 +110,7 @@ def _planning(args: argparse.Namespace, devices, counts) -> list[tuple]:
     print(f"planning: {n_problems} problems, setup {time.perf_counter() - t0:.1f} s", flush=True)
     out = []
     for n in counts:
-        engine = setup.engine.on_devices(devices[:n])
-        engine = dataclasses.replace(engine, batch=args.per_device_batch * n)
+        engine = setup.engine.on_devices(devices[:n])  # the batch is per device
         run = dataclasses.replace(setup, engine=engine)
         compile_s = warm_up(run, settings)
         t0 = time.perf_counter()
