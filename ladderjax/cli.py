@@ -19,6 +19,7 @@ Every command checks its flags and files first: a bad one is one line naming it 
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 import time
 from collections.abc import Sequence
@@ -371,6 +372,12 @@ def _print_sweep(result: SweepResult) -> None:
             f"planned; {int((completed >= N_MOUNT).sum())} mounted in physics"
         )
     print(f"wrote {result.results_parquet}, {result.results_csv}, plans in {result.out}/plans/")
+    timing = Path(result.out) / "timing.json"
+    # A continuous sweep's, rewritten at each commit: this run's if written since it started.
+    if timing.is_file() and timing.stat().st_mtime >= time.time() - result.wall_s - 1.0:
+        from ladderjax.sweep.continuous import timing_line
+
+        print(timing_line(json.loads(timing.read_text())))
     print(f"done in {result.wall_s:.1f} s")
 
 

@@ -71,6 +71,7 @@ from ladderjax.sweep import (
     sweep_problems,
     validate_chunk,
 )
+from ladderjax.sweep.continuous import timing_line
 
 ROOT = Path(__file__).resolve().parents[1]
 TINY = (*sweep_inputs.TINY, "--batch", "16", "--seeds", "2")
@@ -287,6 +288,9 @@ def test_continuous_batching_gives_the_lockstep_table(
     assert 0.0 < timing["engine_s"] <= timing["elapsed_s"]
     spent = timing["warm_up_s"] + timing["engine_s"]
     assert timing["host_s"] == pytest.approx(timing["elapsed_s"] - spent)
+    line = timing_line(timing)  # what `ladderjax sweep` prints from it
+    assert line.startswith(f"time: {timing['elapsed_s']:.1f} s = models 0.0 s")
+    assert f"ik {programs['ik']['seconds']:.1f} s at" in line and "rounds)" in line
 
 
 def test_out_of_memory_halves_the_chunk(small_sweep: Path, inputs: Path, tmp_path: Path) -> None:

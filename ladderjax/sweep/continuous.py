@@ -184,3 +184,18 @@ def timing_record(
         "programs": programs,
         "padded_batch": now.padded_batch,
     }
+
+
+def timing_line(record: dict) -> str:
+    """One line of a :func:`timing_record`: the setup, the warm-up, the engine's programs
+    (seconds and batch fill) and the host's share."""
+    programs = ", ".join(
+        f"{name} {use['seconds']:.1f} s at {100 * use['fill']:.0f} % fill"
+        for name, use in sorted(record["programs"].items(), key=lambda kv: -kv[1]["seconds"])
+    )
+    return (
+        f"time: {record['elapsed_s']:.1f} s = models {record['models_s']:.1f} s + seed sets "
+        f"{record['seeds_s']:.1f} s + warm-up {record['warm_up_s']:.1f} s + engine "
+        f"{record['engine_s']:.1f} s ({programs or 'no calls'}) + host {record['host_s']:.1f} s "
+        f"({record['rounds']} rounds)"
+    )
