@@ -96,8 +96,7 @@ class ContinuousExecutor:
         return "the first round builds the models and compiles the planner"
 
     def submit(self, chunk: Chunk) -> None:
-        first = self._t0 is None
-        if first:  # this executor's clock starts (the planner and its engine may be shared)
+        if self._t0 is None:  # this executor's clock starts (planner and engine may be shared)
             self._t0 = time.perf_counter()
             self._spent_before = self.planner.time_spent()
         if self._driver is None:
