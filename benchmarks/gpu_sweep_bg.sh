@@ -10,7 +10,9 @@
 #
 # TABLE_STEPS="engine engine_old" runs those steps of benchmarks/gpu_tables.sh in the same
 # background job before the sweep (the GPU to themselves; their files come back as tables.tgz);
-# SWEEP=0 runs the steps alone.
+# SWEEP=0 runs the steps alone. SELECT_BATCHES="2400,9600" runs benchmarks/clearance_select.py
+# (the IK's candidate refresh, exact against two-stage; SELECT_PREFILTERS, default 0,64,128) first
+# in the same job; its table is appended to machine.txt.
 #
 # JAX's persistent compilation cache can travel between machines of the same GPU kind (a fresh
 # machine otherwise spends ~5 minutes compiling the engine's programs before the first round):
@@ -92,7 +94,12 @@ elif [ ! -f "$STATE/done" ]; then
     if [ -n "${TABLE_STEPS:-}" ] && [ ! -f "$STATE/tables_done" ]; then
         tables_cmd="OUT=$STATE/tables STEPS='$TABLE_STEPS' bash benchmarks/gpu_tables.sh; touch $STATE/tables_done"
     fi
-    setsid nohup bash -c "$tables_cmd; $sweep_cmd; $done_cmd" \
+    select_cmd="true"
+    if [ -n "${SELECT_BATCHES:-}" ] && [ ! -f "$STATE/select_done" ]; then
+        select_cmd="timeout ${SELECT_LIMIT:-300} python3 benchmarks/clearance_select.py \
+            $STATE/select.txt $SELECT_BATCHES ${SELECT_PREFILTERS:-0,64,128}; touch $STATE/select_done"
+    fi
+    setsid nohup bash -c "$select_cmd; $tables_cmd; $sweep_cmd; $done_cmd" \
         >>"$STATE/sweep.log" 2>&1 </dev/null &
     echo $! >"$STATE/pid"
 fi
@@ -113,6 +120,7 @@ while [ $(($(date +%s) - start)) -lt "$LIMIT" ]; do
     sleep 10
 done
 save
+[ -f "$STATE/select.txt" ] && cat "$STATE/select.txt" >>"$OUT/machine.txt"
 [ "${SAVE_SEEDS:-0}" = 1 ] && tar czf "$OUT/seeds.tgz" -C "$HOME/.cache/ladderjax" seeds 2>/dev/null
 if [ "${SAVE_JAX_CACHE:-0}" = 1 ] && [ -d "$JAX_CACHE" ]; then
     tar czf - -C "$JAX_CACHE" . | split -b 15M - "$OUT/jaxcache.tgz.part-"

@@ -25,6 +25,8 @@ pairs of every type count):
 
 from __future__ import annotations
 
+from typing import Any
+
 import jax
 import jax.numpy as jnp
 import mujoco
@@ -34,7 +36,7 @@ from mujoco import mjx
 
 from ladderjax.feasibility.check import make_context
 from ladderjax.feasibility.distance import BOX
-from ladderjax.feasibility.pairs import GeomPairs
+from ladderjax.feasibility.pairs import GeomPairs, pair_distances
 from ladderjax.ladder.spec import LadderSpec
 from ladderjax.models.scene import scene_spec
 from ladderjax.planner import clearance as clr
@@ -272,3 +274,57 @@ def test_one_solver_step_equals_the_ik_and_the_retraction_apart(scene, candidate
         np.asarray(one(weight_arguments(w))) for w in (DEFAULT_WEIGHTS, RETRACT_WEIGHTS)
     )
     assert np.max(np.abs(ik_q - retract_q)) > 1e-4
+
+
+@pytest.fixture(scope="module")
+def refreshes(scene: Scene):
+    """The scene's configuration and 7 more (body joints +- 0.15 rad): per configuration, the
+    exact refresh, the two-stage one (64 exact distances a group), and every pair's value (the
+    refresh's ranking: separating-axis for box-box) and exact distance."""
+    rng = np.random.default_rng(11)
+    qs = np.repeat(scene.q[None], 8, axis=0)
+    adr = scene.ictx.body_qpos_adr
+    qs[1:, adr] += rng.uniform(-0.15, 0.15, (7, adr.size))
+    cctx, mj, intended = scene.cctx, scene.mj, scene.intended
+
+    def one(q):
+        d = scene.data(q)
+        out: dict[str, Any] = {
+            "exact": clr.select(cctx, mj, d, intended, K),
+            "two_stage": clr.select(cctx, mj, d, intended, K, 64),
+        }
+        for kind, pairs in (("env", cctx.env_pairs), ("self", cctx.self_pairs)):
+            out[f"value_{kind}"] = pair_distances(
+                mj, d.geom_xpos, d.geom_xmat, pairs, clr.SAT_FUNCTIONS
+            )
+            out[f"dist_{kind}"] = pair_distances(mj, d.geom_xpos, d.geom_xmat, pairs)
+        return out
+
+    return jax.tree_util.tree_map(np.asarray, jax.jit(jax.vmap(one))(jnp.asarray(qs)))
+
+
+def test_two_stage_refresh_keeps_the_pairs_inside_the_margin(scene, refreshes) -> None:
+    """Each group has its ``min(k, size)`` candidates, none repeated; a pair whose exact
+    distance is inside the test's margins is a candidate or the group's candidates are all as
+    close by the refresh's ranking (the ``k`` closest, ties either way), as the exact refresh's
+    are (the configurations bring many pairs inside)."""
+    n_inside = 0
+    for kind, margin in (("env", ENV_MARGIN_M), ("self", SELF_MARGIN_M)):
+        pairs = getattr(scene.cctx, f"{kind}_pairs")
+        dist, value = refreshes[f"dist_{kind}"], refreshes[f"value_{kind}"]
+        if kind == "env":
+            dist = np.where(scene.intended, np.inf, dist)
+            value = np.where(scene.intended, np.inf, value)
+        for i in range(dist.shape[0]):
+            for refresh in ("exact", "two_stage"):
+                kept_i = getattr(refreshes[refresh], kind)[i].tolist()
+                assert len(set(kept_i)) == len(kept_i)
+                for types, lo, hi in _groups(pairs):
+                    kept = [j for j in kept_i if lo <= j < hi]
+                    assert len(kept) == min(K, hi - lo)
+                    inside = [j for j in range(lo, hi) if dist[i, j] < margin]
+                    n_inside += len(inside)
+                    worst_kept = max(value[i, kept])
+                    for j in set(inside) - set(kept):
+                        assert value[i, j] >= worst_kept - 1e-12, (refresh, kind, i, types, j)
+    assert n_inside >= 40

@@ -27,6 +27,7 @@ Pure and written for one sample; batch with ``jax.vmap`` at the edge.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -36,6 +37,7 @@ import mujoco
 import numpy as np
 from mujoco import mjx
 
+from ladderjax.feasibility.broad_phase import K_SHARE, group_bounds
 from ladderjax.feasibility.distance import BOX, box_box_sat, pair_function
 from ladderjax.feasibility.pairs import GeomPairs, pair_distances
 
@@ -110,14 +112,80 @@ def _group_top_k(dist: jax.Array, pairs: GeomPairs, k: int) -> jax.Array:
 
 
 def select(
-    cctx: ClearanceContext, m: mjx.Model, d: mjx.Data, intended_env: jax.Array | np.ndarray, k: int
+    cctx: ClearanceContext,
+    m: mjx.Model,
+    d: mjx.Data,
+    intended_env: jax.Array | np.ndarray,
+    k: int,
+    prefilter: int = 0,
 ) -> Candidates:
-    """The broad phase: every pair's distance (intended environment pairs left out), the
-    ``k`` closest of each group."""
-    env = pair_distances(m, d.geom_xpos, d.geom_xmat, cctx.env_pairs, SAT_FUNCTIONS)
-    env = jnp.where(intended_env, jnp.inf, env)
-    slf = pair_distances(m, d.geom_xpos, d.geom_xmat, cctx.self_pairs, SAT_FUNCTIONS)
-    return Candidates(_group_top_k(env, cctx.env_pairs, k), _group_top_k(slf, cctx.self_pairs, k))
+    """The broad phase: the ``k`` closest pairs of each group (intended environment pairs left
+    out). With ``prefilter`` 0, by every pair's exact distance; else in two stages: the
+    ``max(prefilter, k, size / 16)`` pairs of each group with the smallest bounding-capsule
+    bounds (:func:`ladderjax.feasibility.broad_phase.group_bounds`, never above a pair's exact
+    signed distance) get exact distances, and the ``k`` closest of those are the candidates (a group
+    that small is computed whole). Where a group's ``k``-th candidate is no farther than the
+    smallest bound it left out, no pair left out is closer than a candidate. Box-box pairs rank
+    by their separating-axis value (the exact penetration where they overlap, a lower bound of
+    the distance where apart), so a pair apart whose value is under the margin but whose
+    distance is not may be a candidate of the exact refresh and not of this one."""
+    if prefilter <= 0:
+        env = pair_distances(m, d.geom_xpos, d.geom_xmat, cctx.env_pairs, SAT_FUNCTIONS)
+        env = jnp.where(intended_env, jnp.inf, env)
+        slf = pair_distances(m, d.geom_xpos, d.geom_xmat, cctx.self_pairs, SAT_FUNCTIONS)
+        return Candidates(
+            _group_top_k(env, cctx.env_pairs, k), _group_top_k(slf, cctx.self_pairs, k)
+        )
+    return Candidates(
+        _prefiltered_top_k(m, d, cctx.env_pairs, k, prefilter, intended_env),
+        _prefiltered_top_k(m, d, cctx.self_pairs, k, prefilter, None),
+    )
+
+
+def _prefiltered_top_k(
+    m: mjx.Model,
+    d: mjx.Data,
+    pairs: GeomPairs,
+    k: int,
+    prefilter: int,
+    skip: jax.Array | np.ndarray | None,
+) -> jax.Array:
+    """Per group: indices (into ``pairs``) of the ``min(k, group size)`` smallest values of the
+    ``max(prefilter, k, size / 16)`` pairs with the smallest bounds (a group that small: of
+    all)."""
+    xmat = d.geom_xmat.reshape(-1, 3, 3)
+    out = []
+    for g, (t1, t2) in enumerate(pairs.group_types.tolist()):
+        lo, hi = int(pairs.group_starts[g]), int(pairs.group_starts[g + 1])
+        n = hi - lo
+        kg = min(k, n)
+        if kg == 0:
+            continue
+        g1, g2 = pairs.geom1[lo:hi], pairs.geom2[lo:hi]
+        fn = SAT_FUNCTIONS.get((t1, t2)) or pair_function(t1, t2)
+        n_exact = max(prefilter, kg, math.ceil(K_SHARE * n))
+        if n <= n_exact:
+            dist = jax.vmap(fn)(m.geom_size[g1], d.geom_xpos[g1], xmat[g1],
+                                m.geom_size[g2], d.geom_xpos[g2], xmat[g2])  # fmt: skip
+            if skip is not None:
+                dist = jnp.where(jnp.asarray(skip)[lo:hi], jnp.inf, dist)
+            _, idx = jax.lax.top_k(-dist, kg)
+            out.append(idx + lo)
+            continue
+        bound = group_bounds((t1, t2), m.geom_size, d.geom_xpos, xmat, g1, g2)
+        if skip is not None:
+            bound = jnp.where(jnp.asarray(skip)[lo:hi], jnp.inf, bound)
+        _, sel = jax.lax.top_k(-bound, n_exact)
+        e1, e2 = jnp.asarray(g1)[sel], jnp.asarray(g2)[sel]
+        dist = jax.vmap(fn)(m.geom_size[e1], d.geom_xpos[e1], xmat[e1],
+                            m.geom_size[e2], d.geom_xpos[e2], xmat[e2])  # fmt: skip
+        if skip is not None:
+            dist = jnp.where(jnp.asarray(skip)[lo:hi][sel], jnp.inf, dist)
+        _, pick = jax.lax.top_k(-dist, kg)
+        out.append(sel[pick] + lo)
+    if not out:
+        return jnp.zeros((0,), dtype=jnp.int32)
+    return jnp.concatenate(out).astype(jnp.int32)
 
 
 class _Frames(NamedTuple):

@@ -115,6 +115,9 @@ class IKWeights(NamedTuple):
             pairs (the check demands > 0; the margin keeps the result clear of it).
         clearance_pairs: Candidate pairs per type-pair group (the broad phase's k).
         clearance_refresh: Iterations between refreshes of the candidates.
+        clearance_prefilter: The refresh's two stages (:func:`ladderjax.planner.clearance.select`):
+            exact distances for only this many pairs of each group, those with the smallest
+            bounding-capsule bounds (0: every pair's exact distance).
     """
 
     contact: float = 10.0
@@ -134,10 +137,11 @@ class IKWeights(NamedTuple):
     clearance_self_m: float = 0.004
     clearance_pairs: int = 16
     clearance_refresh: int = 8
+    clearance_prefilter: int = 0
 
 
 # The weights' fields that shape a compiled program (the others may be traced arguments).
-STATIC_WEIGHT_FIELDS = ("clearance_pairs", "collision_all_pairs")
+STATIC_WEIGHT_FIELDS = ("clearance_pairs", "collision_all_pairs", "clearance_prefilter")
 
 
 class IKTerms(NamedTuple):
@@ -501,7 +505,9 @@ def solve_ik(
     def candidates(q: jax.Array) -> clr.Candidates:
         d = mjx.kinematics(m, mjx.make_data(m).replace(qpos=q))
         intended = intended_pairs(ictx.check, stance)
-        return clr.select(ictx.clearance, m, d, intended, weights.clearance_pairs)
+        return clr.select(
+            ictx.clearance, m, d, intended, weights.clearance_pairs, weights.clearance_prefilter
+        )
 
     def body(i, carry):
         # One loop body for both phases (a second loop would compile the step twice). The

@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import os
 import time
 from collections.abc import Hashable, Sequence
 from pathlib import Path
@@ -38,6 +37,7 @@ from ladderjax.sweep.chunk import ChunkOutcome, OutOfMemory, commit_planned, is_
 from ladderjax.sweep.driver import Chunk
 from ladderjax.sweep.grid_planner import GridPlanner, TimeSpent
 from ladderjax.sweep.spec import SweepSpec
+from ladderjax.sweep.store import write_text_atomic
 
 if TYPE_CHECKING:
     from jaxlib._jax import Device  # jax.Device, as a type
@@ -145,9 +145,7 @@ class ContinuousExecutor:
             time.perf_counter() - self._t0,
             self._committed,
         )
-        tmp = self.out / "timing.json.tmp"
-        tmp.write_text(json.dumps(record, indent=1) + "\n")
-        os.replace(tmp, self.out / "timing.json")
+        write_text_atomic(self.out / "timing.json", json.dumps(record, indent=1) + "\n")
         return outcome
 
 

@@ -28,7 +28,6 @@ import hashlib
 import json
 import logging
 import math
-import os
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -49,6 +48,7 @@ from ladderjax.provenance import write_resolved
 from ladderjax.report.results_file import read_results, results_table_path, write_results
 from ladderjax.report.table import GRIP_COLUMNS, GRIP_SETTINGS, NO_PLAN, ROW_KEY, column
 from ladderjax.sweep.rows import failure_values
+from ladderjax.sweep.store import write_text_atomic
 from ladderjax.variants.hardware import HardwareVariant
 
 log = logging.getLogger(__name__)
@@ -296,9 +296,7 @@ def _read_row(path: Path, key: list[Any], settings: str, plan: str) -> dict[str,
 
 def _write_row(path: Path, doc: Mapping[str, Any]) -> None:
     """Write ``doc`` to a temporary file and rename it into place (never half a file)."""
-    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
-    tmp.write_text(json.dumps(doc, sort_keys=True, allow_nan=True) + "\n")
-    os.replace(tmp, path)
+    write_text_atomic(path, json.dumps(doc, sort_keys=True, allow_nan=True) + "\n")
 
 
 def run_grip_protocol(

@@ -97,6 +97,15 @@ def _commit(tmp: Path, path: Path) -> Path:
     return path
 
 
+def write_text_atomic(path: Path, text: str) -> Path:
+    """Write ``text`` to ``path`` through a flushed temporary file renamed into place: a reader
+    (or a crash) sees the old file or the new one, never half of one; stray temporaries carry
+    the prefix that a resumed sweep cleans up."""
+    tmp = _tmp(path)
+    tmp.write_text(text)
+    return _commit(tmp, path)
+
+
 def _commit_new(tmp: Path, path: Path) -> bool:
     """Flush ``tmp`` and link it to ``path`` only if ``path`` does not exist (atomic, never
     replacing a file); ``tmp`` is removed. Returns whether ``path`` was created."""
