@@ -15,6 +15,11 @@
   planned for real once per session, on one grid planner that the tests planning that grid
   for real in this process share (its engine traced and compiled once); the tests of the
   driver's mechanics plan with the reference's saved plans (``sweep_inputs.StoredPlans``).
+- Where the suite's time goes to JAX: the seconds each test (its setup included, so module
+  fixtures count toward the first test that builds them) spent tracing, lowering and compiling
+  programs in this process (``jax.monitoring``'s compile events; a persistent-cache hit
+  compiles nothing), summed in the terminal summary with the tests that cost the most.
+  Subprocesses (the CLI, sharded and Ray sweeps) are not counted.
 - With pytest-xdist (``pytest -n 2 --dist loadgroup``; ``make test`` runs one process), each
   test file runs whole on one worker (its module fixtures, compiled programs among them, are
   built once), and the files sharing the reference sweep run on the same worker
@@ -25,6 +30,7 @@ from __future__ import annotations
 
 import os
 import shutil
+from collections import defaultdict
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -58,6 +64,29 @@ LONGEST_FIRST = (
     "test_planner",
     "test_sensitivity",
 )
+# JAX's compile events, and seconds per (test, event) in this process (pytest_runtest_logstart).
+COMPILE_EVENTS = {
+    "/jax/core/compile/jaxpr_trace_duration": "trace",
+    "/jax/core/compile/jaxpr_to_mlir_module_duration": "lower",
+    "/jax/core/compile/backend_compile_duration": "compile",
+}
+_COMPILE_S: defaultdict[str, defaultdict[str, float]] = defaultdict(lambda: defaultdict(float))
+_CURRENT_TEST = ["(collection)"]
+
+
+def _on_duration(event: str, duration_secs: float, **_: str | int) -> None:
+    kind = COMPILE_EVENTS.get(event)
+    if kind is not None:
+        _COMPILE_S[_CURRENT_TEST[0]][kind] += duration_secs
+
+
+jax.monitoring.register_event_duration_secs_listener(_on_duration)
+
+
+def pytest_runtest_logstart(nodeid: str, location: tuple) -> None:
+    _CURRENT_TEST[0] = nodeid
+
+
 # The session's seed folder (for the terminal summary, which runs after the fixture's teardown).
 _SESSION_SEEDS: list[Path] = []
 
@@ -138,6 +167,7 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
 def pytest_terminal_summary(terminalreporter, exitstatus, config) -> None:
     """Say when the suite computed seed sets the store lacks (the seed code changed since the
     store was written): they cost tens of seconds each, and ``make test-seeds`` stores them."""
+    _report_compile_time(terminalreporter)
     stale = bundled_seeds_missing()
     if stale:
         terminalreporter.write_line(
@@ -153,6 +183,22 @@ def pytest_terminal_summary(terminalreporter, exitstatus, config) -> None:
             f"seeds: {len(computed)} seed set(s) computed that tests/data/seeds lacks; "
             "`make test-seeds` stores them"
         )
+
+
+def _report_compile_time(terminalreporter, top: int = 15) -> None:
+    """The JAX time of the session (this process) and the tests that spent the most."""
+    if not _COMPILE_S:
+        return
+    totals = {k: sum(t[k] for t in _COMPILE_S.values()) for k in COMPILE_EVENTS.values()}
+    terminalreporter.write_line(
+        "jax in this process: "
+        + ", ".join(f"{k} {v:.1f} s" for k, v in totals.items())
+        + f" over {len(_COMPILE_S)} tests; the most:"
+    )
+    ranked = sorted(_COMPILE_S.items(), key=lambda kv: -sum(kv[1].values()))
+    for nodeid, spent in ranked[:top]:
+        parts = " + ".join(f"{k} {spent[k]:.1f}" for k in COMPILE_EVENTS.values())
+        terminalreporter.write_line(f"  {sum(spent.values()):7.1f} s  ({parts})  {nodeid}")
 
 
 def bundled_seeds_missing() -> int:

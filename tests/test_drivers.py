@@ -21,7 +21,8 @@ NQ = 5
 
 
 class FakeEngine:
-    """q -> 2 q; feasible where q[0] > 0; records each evaluation's size and iteration count."""
+    """q -> 2 q; feasible where q[0] > 0; records each evaluation's size and iteration count
+    (``evaluate_many``, as the real engine's IK stage: one per iteration count of a round)."""
 
     def __init__(self) -> None:
         self.calls: list[tuple[int, int]] = []
@@ -42,6 +43,16 @@ class FakeEngine:
             evaluated=np.ones(k, dtype=bool),
             failed_stance=np.where(feasible, -1, 0),
         )
+
+    def evaluate_many(self, reqs: list[Request]) -> list[Response]:
+        by_iters: dict[int, int] = {}
+        for r in reqs:
+            by_iters[r.iters] = by_iters.get(r.iters, 0) + r.q_init.shape[0]
+        self.calls += [(k, iters) for iters, k in by_iters.items()]
+        n = len(self.calls)
+        out = [self.evaluate(r) for r in reqs]
+        del self.calls[n:]  # the per-request calls above are not evaluations of their own
+        return out
 
 
 def real(engine: FakeEngine) -> Engine:

@@ -247,6 +247,50 @@ def test_engine_checks_every_also_stance(unmountable) -> None:
     assert bad.reason[0] == alone.reason[0] == Reason.CONTACT
 
 
+def test_requests_evaluated_together_equal_each_alone(unmountable) -> None:
+    """``Engine.evaluate_many`` (a round's requests stage by stage, sharing padded batches)
+    answers each request as ``evaluate`` does alone, bit for bit: two IK requests of the
+    placeHands destination (8 samples each around the seed, retraction on; posture scales 1 and
+    0.5, so two IK evaluations) beside checks of the start pose at one and two stances."""
+    from ladderjax.planner.holdspec import offset, stance_of, to_hold, touching
+    from ladderjax.planner.settings import problem_rng
+    from ladderjax.planner.stages import perturb, request, start_stance
+
+    setup, settings = unmountable
+    p = setup.problems[0]
+    holds = {k: to_hold(p.model, p.ladder, k, h, 0.4) for k, h in p.holds[0].items()}
+    land = {k: (touching(h) if k.endswith("hand") else h) for k, h in holds.items()}
+    seed = p.seeds[0][0]
+    prior = np.repeat(seed[None], 8, 0)
+    rng = problem_rng(p, 0)
+    ik_reqs = [
+        request(p, stance_of(holds), (stance_of(land),), free_stance(),
+                perturb(p, rng, seed, 8, settings), prior, 40, "any", posture_scale=scale)
+        for scale in (1.0, 0.5)
+    ]  # fmt: skip
+    start = start_stance(p)
+    away = stance_of(
+        {
+            "left_foot": offset(start_holds_of(p, "left_foot"), (0.3, 0.0, 0.0)),
+            "right_foot": start_holds_of(p, "right_foot"),
+        }
+    )
+    q = p.q_start[None]
+    checks = [
+        request(p, start, (start,), free_stance(), q, q, 0, "all"),
+        request(p, start, (start, away), free_stance(), q, q, 0, "all"),
+    ]
+    reqs = [ik_reqs[0], *checks, ik_reqs[1]]
+    alone = [setup.engine.evaluate(r) for r in reqs]
+    together = setup.engine.evaluate_many(reqs)
+    for a, t in zip(alone, together, strict=True):
+        for name, x, y in zip(a._fields, a, t, strict=True):
+            assert np.array_equal(x, y), name
+    # The IK did move the samples, and the two scales answer differently.
+    assert np.max(np.abs(together[0].q - ik_reqs[0].q_init)) > 1e-3
+    assert not np.array_equal(together[0].q, together[3].q)
+
+
 def start_holds_of(problem, limb: Limb):
     from ladderjax.planner.stages import holds_of
 

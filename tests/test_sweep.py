@@ -284,7 +284,7 @@ def test_continuous_batching_gives_the_lockstep_table(
         assert 0 < use["rows"] <= use["padded_rows"] == use["calls"] * timing["padded_batch"]
         assert use["fill"] == pytest.approx(use["rows"] / use["padded_rows"])
         assert use["seconds"] > 0.0
-    assert timing["evaluations"] >= timing["rounds"] >= 1
+    assert timing["requests"] >= timing["rounds"] >= 1
     assert 0.0 < timing["engine_s"] <= timing["elapsed_s"]
     spent = timing["warm_up_s"] + timing["engine_s"]
     assert timing["host_s"] == pytest.approx(timing["elapsed_s"] - spent)

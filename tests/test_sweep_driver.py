@@ -343,14 +343,18 @@ class _RoundEngine:
     def __init__(self, limit: int) -> None:
         self.limit, self.sizes = limit, []
 
-    def evaluate(self, req):
-        k = req.q_init.shape[0]
+    def evaluate_many(self, reqs):
+        k = sum(r.q_init.shape[0] for r in reqs)  # a round's samples, evaluated together
         self.sizes.append(k)
         if k > self.limit:
             raise RuntimeError("RESOURCE_EXHAUSTED: Out of memory allocating 456 bytes")
-        return empty_response(req.q_init, 3)._replace(
-            feasible=np.ones(k, dtype=bool), evaluated=np.ones(k, dtype=bool)
-        )
+        return [
+            empty_response(r.q_init, 3)._replace(
+                feasible=np.ones(r.q_init.shape[0], dtype=bool),
+                evaluated=np.ones(r.q_init.shape[0], dtype=bool),
+            )
+            for r in reqs
+        ]
 
 
 class _FakeGrid:

@@ -12,15 +12,11 @@ from __future__ import annotations
 
 from collections.abc import Hashable, Sequence
 
-import numpy as np
-
 from ladderjax.planner.engine import Engine
 from ladderjax.planner.protocol import (
     Planner,
     Request,
     Response,
-    also_tuple,
-    concat,
     empty_response,
     take,
 )
@@ -39,11 +35,12 @@ def evaluate_sequential(engine: Engine, req: Request) -> Response:
 
 
 class Lockstep:
-    """Drives planner coroutines in rounds: each round, one engine evaluation per group of the
-    live planners' requests (requests of other iteration counts, flags or scales are evaluated
-    apart). Planners may join between rounds (continuous batching: a sweep refills the rounds
-    with new problems as others finish); a planner's results do not depend on who shares its
-    rounds, since every sample is evaluated on its own (``jax.vmap``, fixed padded batches).
+    """Drives planner coroutines in rounds: each round evaluates every live planner's request
+    together (:meth:`Engine.evaluate_many`: stage by stage, requests sharing padded batches
+    where their programs and static arguments agree). Planners may join between rounds
+    (continuous batching: a sweep refills the rounds with new problems as others finish); a
+    planner's results do not depend on who shares its rounds, since every sample is evaluated
+    on its own (``jax.vmap``, fixed padded batches).
     """
 
     def __init__(self, engine: Engine) -> None:
@@ -52,7 +49,7 @@ class Lockstep:
         self._pending: dict[Hashable, Request] = {}
         self._done: list[tuple[Hashable, object]] = []
         self.rounds = 0  # rounds stepped
-        self.evaluations = 0  # engine evaluations (one per group of requests in a round)
+        self.requests = 0  # requests evaluated (a round evaluates every live planner's)
 
     @property
     def live(self) -> int:
@@ -87,30 +84,10 @@ class Lockstep:
     def _round(self) -> None:
         ids = list(self._pending)
         reqs = [self._pending[i] for i in ids]
-        groups: dict[tuple, list[int]] = {}
-        for j, r in enumerate(reqs):
-            flags = (
-                r.iters,
-                r.retract,
-                r.clearance,
-                len(also_tuple(r.also)),
-                r.posture_scale,
-                r.com_scale,
-            )
-            groups.setdefault(flags, []).append(j)
-        responses: list[Response | None] = [None] * len(reqs)
         self.rounds += 1
-        self.evaluations += len(groups)
-        for members in groups.values():
-            merged = concat([reqs[j] for j in members])
-            resp = self.engine.evaluate(merged)
-            s = 0
-            for j in members:
-                k = reqs[j].lane.shape[0]
-                responses[j] = Response(*(np.asarray(f)[s : s + k] for f in resp))
-                s += k
+        self.requests += len(reqs)
+        responses = self.engine.evaluate_many(reqs)
         for i, resp in zip(ids, responses, strict=True):
-            assert resp is not None
             try:
                 self._pending[i] = self._planners[i].send(resp)
             except StopIteration as stop:

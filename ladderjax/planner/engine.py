@@ -36,6 +36,7 @@ import numpy as np
 from mujoco import mjx
 
 from ladderjax.feasibility.check import CheckContext, Feasibility, Reason, check, check_batch
+from ladderjax.feasibility.holds import Stance
 from ladderjax.planner.ik import (
     STATIC_WEIGHT_FIELDS,
     IKContext,
@@ -45,7 +46,15 @@ from ladderjax.planner.ik import (
     weight_arguments,
     with_static,
 )
-from ladderjax.planner.protocol import Request, Response, also_tuple, com_shift, rows, take
+from ladderjax.planner.protocol import (
+    N_CONTACT_SLOTS,
+    Request,
+    Response,
+    also_tuple,
+    com_shift,
+    rows,
+    take,
+)
 from ladderjax.sharding import axis_mesh, replicated_and_split
 from ladderjax.variants.stack import StackedModel
 
@@ -87,6 +96,29 @@ class ProgramUse:
             self.padded_rows - before.padded_rows,
             self.seconds - before.seconds,
         )
+
+
+def _ik_rows(reqs: Sequence[Request]) -> tuple:
+    """The IK's per-sample arguments of ``reqs``, their rows joined: lane, stance, goal,
+    q_init, q_prior, CoM shift (their ``also`` may differ: the IK does not read it)."""
+    if len(reqs) == 1:
+        r = reqs[0]
+        return (r.lane, r.stance, r.goal, r.q_init, r.q_prior, com_shift(r))
+    join = lambda *a: np.concatenate(a)  # noqa: E731
+    tree = jax.tree_util.tree_map
+    return (
+        np.concatenate([r.lane for r in reqs]),
+        tree(join, *(r.stance for r in reqs)),
+        tree(join, *(r.goal for r in reqs)),
+        np.concatenate([r.q_init for r in reqs]),
+        np.concatenate([r.q_prior for r in reqs]),
+        np.concatenate([com_shift(r) for r in reqs]),
+    )
+
+
+def _split(values: np.ndarray, sizes: Sequence[int]) -> list[np.ndarray]:
+    """``values`` cut into consecutive parts of ``sizes`` rows."""
+    return np.split(values, np.cumsum(sizes)[:-1])
 
 
 def _gather(stacked: StackedModel, lane: jax.Array) -> mjx.Model:
@@ -276,37 +308,56 @@ class Engine:
             use.add(idx.size, size, time.perf_counter() - t0)
         return [np.concatenate(parts) for parts in zip(*outs, strict=True)]
 
-    def _check_both(self, lane, stance, also, q) -> tuple[np.ndarray, ...]:
-        """Check at ``stance`` and every stance of ``also``: feasible at all of them; the
+    def _check_many(
+        self,
+        items: Sequence[tuple[np.ndarray, Stance, Stance | tuple[Stance, ...] | None, np.ndarray]],
+    ) -> list[tuple[np.ndarray, ...]]:
+        """Per item ``(lane, stance, also, q)``: the check at ``stance`` and every stance of
+        ``also``, all items' rows in one evaluation of the check: feasible at all of them; the
         reason and worst element of the first that fails; margin, forces and torques at
         ``stance``; the index of the first stance that fails (-1: none)."""
-        k = lane.shape[0]
-        extra = also_tuple(also)
-        n = 1 + len(extra)
-        if n == 1:
-            feas, reason, worst, margin, forces, torques = self._chunks(
-                "check", self._check, k, lane, stance, q
-            )
-            failed = np.where(feas, -1, 0)
-            return feas, reason, worst, margin, forces.reshape(k, -1, 3), torques, failed
-        all_lane = np.concatenate([lane] * n)
-        every = jax.tree_util.tree_map(lambda *a: np.concatenate(a), stance, *extra)
+        lanes, stances, qs, shapes = [], [], [], []
+        for lane, stance, also, q in items:
+            every = (stance, *also_tuple(also))
+            lanes += [lane] * len(every)
+            stances += list(every)
+            qs += [q] * len(every)
+            shapes.append((lane.shape[0], len(every)))
+        total = sum(k * n for k, n in shapes)
+        if total == 0:
+            return [self._check_of_nothing(lane, q) for lane, _, _, q in items]
+        all_stances = jax.tree_util.tree_map(lambda *a: np.concatenate(a), *stances)
         feas, reason, worst, margin, forces, torques = self._chunks(
-            "check", self._check, n * k, all_lane, every, np.concatenate([q] * n)
+            "check", self._check, total, np.concatenate(lanes), all_stances, np.concatenate(qs)
         )
-        feas_by = feas.reshape(n, k)
-        ok = np.asarray(feas_by.all(axis=0))
-        first = np.argmax(~feas_by, axis=0)  # the first stance that fails (0 if none)
-        pick = first * k + np.arange(k)
+        out, s = [], 0
+        for k, n in shapes:
+            sl = slice(s, s + k * n)
+            s += k * n
+            feas_by = feas[sl].reshape(n, k)
+            ok = np.asarray(feas_by.all(axis=0))
+            first = np.argmax(~feas_by, axis=0)  # the first stance that fails (0 if none)
+            pick = first * k + np.arange(k)
+            out.append(
+                (
+                    ok,
+                    np.where(ok, 0, reason[sl][pick]),
+                    np.where(ok, -1, worst[sl][pick]),
+                    margin[sl][:k],
+                    forces[sl][:k].reshape(k, -1, 3),
+                    torques[sl][:k],
+                    np.where(ok, -1, first),
+                )
+            )
+        return out
+
+    def _check_of_nothing(self, lane: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, ...]:
+        """The check's outputs of zero samples."""
+        n_act = self.ctx.act_dof.size
         return (
-            ok,
-            np.where(ok, 0, reason[pick]),
-            np.where(ok, -1, worst[pick]),
-            margin[:k],
-            forces[:k].reshape(k, -1, 3),
-            torques[:k],
-            np.where(ok, -1, first),
-        )
+            np.zeros(0, bool), np.zeros(0, int), np.zeros(0, int), np.zeros(0),
+            np.zeros((0, N_CONTACT_SLOTS, 3)), np.zeros((0, n_act)), np.zeros(0, int),
+        )  # fmt: skip
 
     def programs(self, req: Request) -> dict[str, Callable[[], object]]:
         """Per compiled function a request of this shape can reach (IK at ``req.iters`` with or
@@ -338,46 +389,76 @@ class Engine:
 
     def evaluate(self, req: Request) -> Response:
         """IK, retraction of collision-only failures, and the check at both stances."""
+        return self.evaluate_many([req])[0]
+
+    def evaluate_many(self, reqs: Sequence[Request]) -> list[Response]:
+        """:meth:`evaluate` of every request, stage by stage across them, so that requests
+        share padded batches: the IK (one evaluation per program and static arguments:
+        clearance, iterations, posture and CoM scales), the check of every request's rows at
+        all its stances (one evaluation), the retraction of every collision-only failure (one
+        per scales) and their check (one). Each sample is evaluated on its own (``vmap``), so
+        a response does not depend on which requests share the call."""
         t0 = time.perf_counter()
-        k = req.lane.shape[0]
-        if req.iters > 0:
+        qs: list[np.ndarray] = [np.asarray(r.q_init) for r in reqs]
+        ks = [r.lane.shape[0] for r in reqs]
+        ik_groups: dict[tuple, list[int]] = {}
+        for j, r in enumerate(reqs):
+            if r.iters > 0:
+                key = (r.clearance, r.iters, float(r.posture_scale), float(r.com_scale))
+                ik_groups.setdefault(key, []).append(j)
+        for (clear, iters, posture, com), members in ik_groups.items():
+            args = _ik_rows([reqs[j] for j in members])
             (q,) = self._chunks(
-                "ik" if req.clearance else "ik_plain",
-                self._ik_of(req),
-                k,
-                req.lane,
-                req.stance,
-                req.goal,
-                req.q_init,
-                req.q_prior,
-                com_shift(req),
-                static=(req.iters, float(req.posture_scale), float(req.com_scale)),
+                "ik" if clear else "ik_plain",
+                self._ik if clear else self._ik_plain,
+                args[0].shape[0],
+                *args,
+                static=(iters, posture, com),
             )
-        else:
-            q = np.asarray(req.q_init)
-        *res, failed = self._check_both(req.lane, req.stance, req.also, q)
-        collided = np.isin(res[1], [Reason.ENV_COLLISION, Reason.SELF_COLLISION])
-        if req.retract and req.iters > 0 and collided.any():
-            idx = np.flatnonzero(collided)
-            sub = take(req, idx)
-            (q_r,) = self._chunks(
-                "retract",
-                self._retract,
-                idx.size,
-                sub.lane,
-                sub.stance,
-                sub.goal,
-                q[idx],
-                sub.q_prior,
-                com_shift(sub),
-                static=(float(req.posture_scale), float(req.com_scale)),
+            for j, part in zip(members, _split(q, [ks[j] for j in members]), strict=True):
+                qs[j] = part
+        checked = self._check_many(
+            [(r.lane, r.stance, r.also, q) for r, q in zip(reqs, qs, strict=True)]
+        )
+        results = [list(c) for c in checked]
+        # The retraction of every collision-only failure, then their check.
+        collided: dict[int, np.ndarray] = {}
+        for j, (r, c) in enumerate(zip(reqs, checked, strict=True)):
+            if r.retract and r.iters > 0:
+                idx = np.flatnonzero(np.isin(c[1], [Reason.ENV_COLLISION, Reason.SELF_COLLISION]))
+                if idx.size:
+                    collided[j] = idx
+        retract_groups: dict[tuple, list[int]] = {}
+        for j in collided:
+            key = (float(reqs[j].posture_scale), float(reqs[j].com_scale))
+            retract_groups.setdefault(key, []).append(j)
+        subs = {j: take(reqs[j], idx) for j, idx in collided.items()}
+        q_r: list[np.ndarray] = [np.zeros(0)] * len(reqs)
+        for (posture, com), members in retract_groups.items():
+            for j in members:
+                subs[j] = subs[j]._replace(q_init=qs[j][collided[j]])
+            args = _ik_rows([subs[j] for j in members])
+            (q,) = self._chunks(
+                "retract", self._retract, args[0].shape[0], *args, static=(posture, com)
             )
-            *res_r, failed_r = self._check_both(sub.lane, sub.stance, sub.also, q_r)
-            q = np.array(q)
-            q[idx] = q_r
-            failed[idx] = failed_r
-            for field, values in zip(res, res_r, strict=True):
+            for j, part in zip(
+                members, _split(q, [collided[j].size for j in members]), strict=True
+            ):
+                q_r[j] = part
+        rechecked = self._check_many(
+            [(subs[j].lane, subs[j].stance, subs[j].also, q_r[j]) for j in collided]
+        )
+        for j, res_r in zip(collided, rechecked, strict=True):
+            idx = collided[j]
+            q = np.array(qs[j])
+            q[idx] = q_r[j]
+            qs[j] = q
+            for field, values in zip(results[j], res_r, strict=True):
                 field[idx] = values
-        self.samples += k
+        out = []
+        for k, q, res in zip(ks, qs, results, strict=True):
+            *fields, failed = res
+            out.append(Response(q, *fields, evaluated=np.ones(k, dtype=bool), failed_stance=failed))
+            self.samples += k
         self.seconds += time.perf_counter() - t0
-        return Response(q, *res, evaluated=np.ones(k, dtype=bool), failed_stance=failed)
+        return out

@@ -175,7 +175,7 @@ def timing_record(
         "seeds_s": seeds_s,
         "warm_up_s": warm_up_s,
         "rounds": driver.rounds,
-        "evaluations": driver.evaluations,
+        "requests": driver.requests,
         "engine_s": engine_s,
         "host_s": elapsed_s - models_s - seeds_s - warm_up_s - engine_s,
         "programs": programs,
