@@ -116,8 +116,10 @@ class IKWeights(NamedTuple):
         clearance_pairs: Candidate pairs per type-pair group (the broad phase's k).
         clearance_refresh: Iterations between refreshes of the candidates.
         clearance_prefilter: The refresh's two stages (:func:`ladderjax.planner.clearance.select`):
-            exact distances for only this many pairs of each group, those with the smallest
-            bounding-capsule bounds (0: every pair's exact distance).
+            exact distances for only this many pairs of each group (at least 1/16 of it), those
+            with the smallest bounding-capsule bounds (0: every pair's exact distance). At 64
+            the IK of 128 samples runs 2.3x faster on a 2-core CPU with the same share feasible
+            (benchmarks/RESULTS.md).
     """
 
     contact: float = 10.0
@@ -137,7 +139,7 @@ class IKWeights(NamedTuple):
     clearance_self_m: float = 0.004
     clearance_pairs: int = 16
     clearance_refresh: int = 8
-    clearance_prefilter: int = 0
+    clearance_prefilter: int = 64
 
 
 # The weights' fields that shape a compiled program (the others may be traced arguments).
