@@ -72,12 +72,18 @@ COMPILE_EVENTS = {
 }
 _COMPILE_S: defaultdict[str, defaultdict[str, float]] = defaultdict(lambda: defaultdict(float))
 _CURRENT_TEST = ["(collection)"]
+# Backend compile seconds and compiles per (test, function) (the function's name as JAX gives it).
+_PROGRAM_S: defaultdict[tuple[str, str], list[float]] = defaultdict(lambda: [0.0, 0])
 
 
-def _on_duration(event: str, duration_secs: float, **_: str | int) -> None:
+def _on_duration(event: str, duration_secs: float, **kwargs: str | int) -> None:
     kind = COMPILE_EVENTS.get(event)
     if kind is not None:
         _COMPILE_S[_CURRENT_TEST[0]][kind] += duration_secs
+    if kind == "compile":
+        entry = _PROGRAM_S[(_CURRENT_TEST[0], str(kwargs.get("fun_name", "?")))]
+        entry[0] += duration_secs
+        entry[1] += 1
 
 
 jax.monitoring.register_event_duration_secs_listener(_on_duration)
@@ -199,6 +205,11 @@ def _report_compile_time(terminalreporter, top: int = 15) -> None:
     for nodeid, spent in ranked[:top]:
         parts = " + ".join(f"{k} {spent[k]:.1f}" for k in COMPILE_EVENTS.values())
         terminalreporter.write_line(f"  {sum(spent.values()):7.1f} s  ({parts})  {nodeid}")
+    terminalreporter.write_line(
+        "backend compiles that took the most (seconds, compiles, function, test):"
+    )
+    for (nodeid, fun), (secs, n) in sorted(_PROGRAM_S.items(), key=lambda kv: -kv[1][0])[:top]:
+        terminalreporter.write_line(f"  {secs:7.1f} s  {n:3d}  {fun}  {nodeid}")
 
 
 def bundled_seeds_missing() -> int:
