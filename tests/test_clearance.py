@@ -328,3 +328,40 @@ def test_two_stage_refresh_keeps_the_pairs_inside_the_margin(scene, refreshes) -
                     for j in set(inside) - set(kept):
                         assert value[i, j] >= worst_kept - 1e-12, (refresh, kind, i, types, j)
     assert n_inside >= 40
+
+
+def test_active_axis_gradient_equals_autodiff_through_every_axis() -> None:
+    """``box_box_sat_active`` (the IK's box-box terms): on 500 random box pairs (about 40 %
+    overlapping) its value equals ``box_box_sat``'s and its gradient equals reverse-mode
+    autodiff through all 15 axes: in position exactly, in orientation as the torque
+    ``sum_k c_k x dd/dc_k`` the IK takes (the two formulas differ off the rotations, where a
+    3 x 3 matrix gradient has components no rotation can follow)."""
+    from scipy.spatial.transform import Rotation
+
+    from ladderjax.feasibility.distance import box_box_sat
+
+    rng = np.random.default_rng(5)
+    n = 500
+    s1, s2 = rng.uniform(0.01, 0.2, (n, 3)), rng.uniform(0.01, 0.2, (n, 3))
+    p1 = rng.normal(0.0, 0.05, (n, 3))
+    p2 = p1 + rng.normal(0.0, 0.2, (n, 3))
+    m1 = Rotation.random(n, random_state=1).as_matrix()
+    m2 = Rotation.random(n, random_state=2).as_matrix()
+    args = tuple(jnp.asarray(x) for x in (s1, p1, m1, s2, p2, m2))
+
+    def value_grad(fn):
+        return jax.jit(jax.vmap(jax.value_and_grad(fn, argnums=(1, 2, 4, 5))))(*args)
+
+    v_all, (gp1, gm1, gp2, gm2) = value_grad(box_box_sat)
+    v_act, (ap1, am1, ap2, am2) = value_grad(clr.box_box_sat_active)
+    assert 0.2 < float(np.mean(np.asarray(v_all) < 0.0)) < 0.8
+    np.testing.assert_allclose(v_act, v_all, rtol=0, atol=1e-14)
+    np.testing.assert_allclose(ap1, gp1, rtol=0, atol=1e-13)
+    np.testing.assert_allclose(ap2, gp2, rtol=0, atol=1e-13)
+
+    def torque(mat, gm):
+        return jnp.sum(jnp.cross(jnp.swapaxes(mat, -1, -2), jnp.swapaxes(gm, -1, -2)), -2)
+
+    np.testing.assert_allclose(torque(args[2], am1), torque(args[2], gm1), rtol=0, atol=1e-13)
+    np.testing.assert_allclose(torque(args[5], am2), torque(args[5], gm2), rtol=0, atol=1e-13)
+    assert float(jnp.max(jnp.abs(torque(args[2], gm1)))) > 0.1  # the torques are not all 0

@@ -44,6 +44,40 @@ from ladderjax.feasibility.pairs import GeomPairs, pair_distances
 # Box-box pairs by their separating-axis value (exact sign and penetration); the retraction's
 # penetration (ik.penetration) evaluates pairs with the same functions.
 SAT_FUNCTIONS = {(BOX, BOX): box_box_sat}
+# Cross-product axes shorter than this (squared) are dropped, as box_box_sat drops them.
+AXIS_EPS_SQ = 1e-18
+
+
+def box_box_sat_active(
+    size1: jax.Array, pos1: jax.Array, mat1: jax.Array,
+    size2: jax.Array, pos2: jax.Array, mat2: jax.Array,
+) -> jax.Array:  # fmt: skip
+    """:func:`~ladderjax.feasibility.distance.box_box_sat`'s value (the largest separation over
+    the 15 axes: 6 face normals, 9 edge-edge cross products), differentiable through the active
+    axis alone (Danskin: where the largest is unique, the gradient of the max is that axis's),
+    the axis's own dependence on the orientations included. Reverse mode through all 15 axes
+    costs ~46x the value on a CPU (benchmarks/RESULTS.md); the IK's candidate pairs need the
+    gradient every iteration."""
+    a = jnp.swapaxes(mat1.reshape(3, 3), 0, 1)  # rows: box 1's axes (world)
+    b = jnp.swapaxes(mat2.reshape(3, 3), 0, 1)
+    cross = jnp.cross(a[:, None, :], b[None, :, :]).reshape(9, 3)
+    axes = jnp.concatenate([a, b, cross])  # (15, 3)
+    t = pos2 - pos1
+
+    def separation(n: jax.Array) -> jax.Array:
+        nn = jnp.dot(n, n)
+        ok = nn > AXIS_EPS_SQ
+        r1 = jnp.sum(jnp.abs(a @ n) * size1)
+        r2 = jnp.sum(jnp.abs(b @ n) * size2)
+        sep = (jnp.abs(jnp.dot(n, t)) - r1 - r2) / jnp.sqrt(jnp.where(ok, nn, 1.0))
+        return jnp.where(ok, sep, -jnp.inf)
+
+    active = jnp.argmax(jax.lax.stop_gradient(jax.vmap(separation)(axes)))
+    return separation(axes[active])
+
+
+# Pair functions whose value and gradient the IK's candidate terms take (every iteration).
+GRADIENT_FUNCTIONS = {(BOX, BOX): box_box_sat_active}
 
 
 @dataclass(frozen=True, eq=False)
@@ -258,7 +292,7 @@ def _terms_of(
         s += kg
         g1 = jnp.asarray(pairs.geom1)[sel]
         g2 = jnp.asarray(pairs.geom2)[sel]
-        fn = SAT_FUNCTIONS.get((t1, t2)) or pair_function(t1, t2)
+        fn = GRADIENT_FUNCTIONS.get((t1, t2)) or pair_function(t1, t2)
         value_grad = jax.vmap(jax.value_and_grad(fn, argnums=(1, 2, 4, 5)))
         dist, (gp1, gm1, gp2, gm2) = value_grad(
             m.geom_size[g1], d.geom_xpos[g1], xmat[g1], m.geom_size[g2], d.geom_xpos[g2], xmat[g2]
