@@ -345,8 +345,8 @@ def test_active_axis_gradient_equals_autodiff_through_every_axis() -> None:
     s1, s2 = rng.uniform(0.01, 0.2, (n, 3)), rng.uniform(0.01, 0.2, (n, 3))
     p1 = rng.normal(0.0, 0.05, (n, 3))
     p2 = p1 + rng.normal(0.0, 0.2, (n, 3))
-    m1 = Rotation.random(n, random_state=1).as_matrix()
-    m2 = Rotation.random(n, random_state=2).as_matrix()
+    m1 = Rotation.from_quat(rng.normal(size=(n, 4))).as_matrix()
+    m2 = Rotation.from_quat(rng.normal(size=(n, 4))).as_matrix()
     args = tuple(jnp.asarray(x) for x in (s1, p1, m1, s2, p2, m2))
 
     def value_grad(fn):
