@@ -67,11 +67,21 @@ fi
     python3 -c 'import jax, mujoco; print("jax", jax.__version__, jax.devices(), "mujoco", mujoco.__version__)'
 } >>"$OUT/machine.txt" 2>&1
 # Optional, before the sweep starts (the GPU to itself): the engine's round time against the batch
-# (benchmarks/planner_engine.py), BENCH_BATCHES="2400,19200,67200", within BENCH_LIMIT seconds.
+# (benchmarks/planner_engine.py), BENCH_BATCHES="2400,19200,67200", within BENCH_LIMIT seconds;
+# with BASELINE_DIR (another tree's ladderjax/ and benchmarks/planner_engine.py, carried) the
+# same for that tree after it (engine_baseline.txt).
 if [ -n "${BENCH_BATCHES:-}" ] && [ ! -f "$STATE/bench_done" ]; then
     timeout "${BENCH_LIMIT:-300}" python3 benchmarks/planner_engine.py "$OUT/engine.txt" \
         "$BENCH_BATCHES" retract >>"$OUT/machine.txt" 2>&1
     echo "engine benchmark rc=$? after $(($(date +%s) - start)) s" >>"$OUT/machine.txt"
+    # The baseline in the same call: BASELINE_DIR holds another tree's ladderjax/ and
+    # benchmarks/planner_engine.py (carried, e.g. under .whl/), timed the same way.
+    if [ -n "${BASELINE_DIR:-}" ] && [ -d "$BASELINE_DIR/ladderjax" ]; then
+        PYTHONPATH=/tmp/site:$BASELINE_DIR timeout "${BENCH_LIMIT:-300}" python3 \
+            "$BASELINE_DIR/benchmarks/planner_engine.py" "$OUT/engine_baseline.txt" \
+            "$BENCH_BATCHES" retract >>"$OUT/machine.txt" 2>&1
+        echo "baseline engine benchmark rc=$? after $(($(date +%s) - start)) s" >>"$OUT/machine.txt"
+    fi
     touch "$STATE/bench_done"
 fi
 alive() { [ -f "$STATE/pid" ] && kill -0 "$(cat "$STATE/pid")" 2>/dev/null; }
