@@ -325,7 +325,7 @@ class Engine:
             shapes.append((lane.shape[0], len(every)))
         total = sum(k * n for k, n in shapes)
         if total == 0:
-            return [self._check_of_nothing(lane, q) for lane, _, _, q in items]
+            return [self._empty_check() for _ in items]
         all_stances = jax.tree_util.tree_map(lambda *a: np.concatenate(a), *stances)
         feas, reason, worst, margin, forces, torques = self._chunks(
             "check", self._check, total, np.concatenate(lanes), all_stances, np.concatenate(qs)
@@ -351,7 +351,7 @@ class Engine:
             )
         return out
 
-    def _check_of_nothing(self, lane: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, ...]:
+    def _empty_check(self) -> tuple[np.ndarray, ...]:
         """The check's outputs of zero samples."""
         n_act = self.ctx.act_dof.size
         return (
