@@ -198,18 +198,13 @@ def _prefiltered_top_k(
         g1, g2 = pairs.geom1[lo:hi], pairs.geom2[lo:hi]
         fn = SAT_FUNCTIONS.get((t1, t2)) or pair_function(t1, t2)
         n_exact = max(prefilter, kg, math.ceil(K_SHARE * n))
-        if n <= n_exact:
-            dist = jax.vmap(fn)(m.geom_size[g1], d.geom_xpos[g1], xmat[g1],
-                                m.geom_size[g2], d.geom_xpos[g2], xmat[g2])  # fmt: skip
+        if n <= n_exact:  # the whole group
+            sel = jnp.arange(n)
+        else:
+            bound = group_bounds((t1, t2), m.geom_size, d.geom_xpos, xmat, g1, g2)
             if skip is not None:
-                dist = jnp.where(jnp.asarray(skip)[lo:hi], jnp.inf, dist)
-            _, idx = jax.lax.top_k(-dist, kg)
-            out.append(idx + lo)
-            continue
-        bound = group_bounds((t1, t2), m.geom_size, d.geom_xpos, xmat, g1, g2)
-        if skip is not None:
-            bound = jnp.where(jnp.asarray(skip)[lo:hi], jnp.inf, bound)
-        _, sel = jax.lax.top_k(-bound, n_exact)
+                bound = jnp.where(jnp.asarray(skip)[lo:hi], jnp.inf, bound)
+            _, sel = jax.lax.top_k(-bound, n_exact)
         e1, e2 = jnp.asarray(g1)[sel], jnp.asarray(g2)[sel]
         dist = jax.vmap(fn)(m.geom_size[e1], d.geom_xpos[e1], xmat[e1],
                             m.geom_size[e2], d.geom_xpos[e2], xmat[e2])  # fmt: skip

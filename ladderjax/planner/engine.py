@@ -432,11 +432,9 @@ class Engine:
         for j in collided:
             key = (float(reqs[j].posture_scale), float(reqs[j].com_scale))
             retract_groups.setdefault(key, []).append(j)
-        subs = {j: take(reqs[j], idx) for j, idx in collided.items()}
+        subs = {j: take(reqs[j], idx)._replace(q_init=qs[j][idx]) for j, idx in collided.items()}
         q_r: list[np.ndarray] = [np.zeros(0)] * len(reqs)
         for (posture, com), members in retract_groups.items():
-            for j in members:
-                subs[j] = subs[j]._replace(q_init=qs[j][collided[j]])
             args = _ik_rows([subs[j] for j in members])
             (q,) = self._chunks(
                 "retract", self._retract, args[0].shape[0], *args, static=(posture, com)
