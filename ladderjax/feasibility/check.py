@@ -60,6 +60,7 @@ from ladderjax.robot.names import (
     ROOT_BODY,
     THUMB,
 )
+from ladderjax.stable_jit import stable_jit
 
 
 class Reason(enum.IntEnum):
@@ -422,4 +423,6 @@ def batched_check(ctx: CheckContext, model_in_axes: object = None):
         ``f(m, stance, qpos) -> Feasibility`` batched over the leading axis of stance and qpos
         (and of the model where ``model_in_axes`` says so).
     """
-    return jax.jit(jax.vmap(lambda m, st, q: check(ctx, m, st, q), in_axes=(model_in_axes, 0, 0)))
+    return stable_jit(
+        jax.vmap(lambda m, st, q: check(ctx, m, st, q), in_axes=(model_in_axes, 0, 0))
+    )

@@ -38,6 +38,7 @@ from ladderjax.physics.schedule import Schedule, interpolate, pad_schedule
 from ladderjax.physics.settings import PhysicsSettings
 from ladderjax.physics.trajectory import Trajectory, n_steps
 from ladderjax.sharding import axis_mesh, replicated_and_split
+from ladderjax.stable_jit import fresh_trace_caches
 from ladderjax.variants.stack import stack_models
 
 if TYPE_CHECKING:
@@ -123,6 +124,7 @@ def _compiled(program: Callable[..., Any], args: tuple[Any, ...]) -> tuple[Any, 
     if key in _COMPILED:
         return _COMPILED[key], 0.0
     t0 = time.perf_counter()
+    fresh_trace_caches()  # its persistent-cache key then independent of history
     exe = program.lower(*args).compile()  # pyright: ignore[reportFunctionMemberAccess]
     _COMPILED[key] = exe
     return exe, time.perf_counter() - t0

@@ -56,6 +56,7 @@ from ladderjax.planner.protocol import (
     take,
 )
 from ladderjax.sharding import axis_mesh, replicated_and_split
+from ladderjax.stable_jit import stable_jit
 from ladderjax.variants.stack import StackedModel
 
 if TYPE_CHECKING:
@@ -239,14 +240,14 @@ class Engine:
                 return jax.vmap(fn, in_axes=in_axes)(m, *args)
 
             if mesh is None:
-                jitted, model = jax.jit(run), stacked.model
+                jitted, model = stable_jit(run), stacked.model
             else:
                 # Samples (lane and every per-sample argument) split over the devices; the
                 # model and the static scalars on every device; results stay split until the
                 # host gathers them.
                 rep, rows = replicated_and_split(mesh)
                 shardings = (rep, rows, *([rows] * n_rows), *([rep] * n_static))
-                jitted = jax.jit(run, in_shardings=shardings, out_shardings=rows)
+                jitted = stable_jit(run, in_shardings=shardings, out_shardings=rows)
                 model = jax.device_put(stacked.model, rep)
             return lambda *args: jitted(model, *args)
 

@@ -47,6 +47,7 @@ from ladderjax.sensitivity.parameters import (
     scene_model,
     stencil,
 )
+from ladderjax.stable_jit import stable_jit
 from ladderjax.variants.hardware import HardwareVariant
 from ladderjax.variants.stack import stack_models
 
@@ -261,8 +262,8 @@ class SensitivityEngine:
         self.stacked = stack_models(models)
         self.model = _lane(self.stacked.model, self.stacked.in_axes, 0)
         ctx = self.ctx
-        self._check = jax.jit(lambda m, s, q: check(ctx, m, s, q))
-        self._tangent_fn = jax.jit(lambda m, s, q, t: margin_tangents(ctx, m, s, q, t))
+        self._check = stable_jit(lambda m, s, q: check(ctx, m, s, q))
+        self._tangent_fn = stable_jit(lambda m, s, q, t: margin_tangents(ctx, m, s, q, t))
         self._tangent_batch = tangent_batch(
             [self.tangents[p].fields for p in self.parameters], self.model
         )

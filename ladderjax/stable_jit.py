@@ -1,0 +1,60 @@
+"""``jax.jit`` whose programs get the same persistent-cache key in every process.
+
+JAX's persistent compilation cache keys a program on its lowered module. The module of a large
+program is not a function of the program alone: JAX keeps the jaxprs it traced for its own
+nested helpers (``jnp.where``'s ``_where``, ``remainder``, ``_take``, ...) in bounded caches
+shared by every trace of the process, and how many copies of a helper a module holds depends on
+which of those the process traced before. The engine's IK program traced after another setup's
+programs lowers to a module with one more ``_where`` than in a fresh process, so a second
+process, or the same one after other work, misses entries compiled minutes earlier (62 s of
+the suite's compile, benchmarks/RESULTS.md, session 25).
+
+:func:`stable_jit` traces every new signature from empty tracing caches
+(:func:`fresh_trace_caches`), so the module, and the key, no longer depend on history. It does
+not drop compiled functions: everything already compiled keeps dispatching without a new trace.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Hashable
+from typing import Any
+
+import jax
+import numpy as np
+
+
+def fresh_trace_caches() -> None:
+    """Empty JAX's tracing and lowering caches (``jax._src.util.clear_all_caches``), keeping
+    its compiled executables (``jax.clear_caches`` would drop those too). A JAX without that
+    function keeps its caches: keys may then depend on history again, results never do."""
+    from jax._src import util
+
+    clear = getattr(util, "clear_all_caches", None)
+    if callable(clear):
+        clear()
+
+
+def signature(args: tuple[Any, ...]) -> Hashable:
+    """What a jitted function's trace depends on: the arguments' tree and each leaf's type,
+    shape, dtype and weak type (a Python scalar is traced by its type, not its value)."""
+    leaves, treedef = jax.tree_util.tree_flatten(args)
+    return treedef, tuple(
+        (type(x), np.shape(x), str(getattr(x, "dtype", "")), getattr(x, "weak_type", None))
+        for x in leaves
+    )
+
+
+def stable_jit(fun: Callable[..., Any], **jit_kwargs: Any) -> Callable[..., Any]:
+    """``jax.jit(fun, **jit_kwargs)`` that empties the tracing caches before it traces a
+    signature it has not seen (:func:`signature`; positional arguments only)."""
+    jitted = jax.jit(fun, **jit_kwargs)
+    seen: set[Hashable] = set()
+
+    def call(*args: Any) -> Any:
+        key = signature(args)
+        if key not in seen:
+            fresh_trace_caches()
+            seen.add(key)
+        return jitted(*args)
+
+    return call

@@ -1,0 +1,62 @@
+"""stable_jit: a new signature is traced from empty tracing caches, a seen one is not, and
+emptying them keeps what is compiled (no new trace). That the engine's programs then get the
+same persistent-cache key after other work is measured in benchmarks/RESULTS.md (session 26),
+not here: it takes the engine's programs to show."""
+
+from __future__ import annotations
+
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from ladderjax import stable_jit as sj
+
+
+def test_a_new_signature_is_traced_from_empty_caches_and_a_seen_one_is_not(
+    monkeypatch: pytest.MonkeyPatch,
+):
+    clears: list[int] = []
+    traces: list[tuple[int, ...]] = []
+    real_clear = sj.fresh_trace_caches
+
+    def counting_clear() -> None:
+        clears.append(len(traces))
+        real_clear()
+
+    monkeypatch.setattr(sj, "fresh_trace_caches", counting_clear)
+
+    def f(x, scale):
+        traces.append(x.shape)
+        return jnp.where(x > 0, x, -x).sum() * scale
+
+    g = sj.stable_jit(f)
+    assert float(g(np.ones(3), 2.0)) == 6.0
+    assert float(g(-np.ones(3), 3.0)) == 9.0  # same signature: a Python float by its type
+    assert float(g(np.ones(4), 1.0)) == 4.0  # a new shape
+    assert float(g(np.ones(4, np.float32), 1.0)) == 4.0  # a new dtype
+    assert traces == [(3,), (4,), (4,)]
+    # Each clear came right before the trace of a signature not seen before.
+    assert clears == [0, 1, 2]
+
+
+def test_emptied_trace_caches_keep_compiled_functions():
+    traces: list[int] = []
+
+    def f(x):
+        traces.append(1)
+        return jnp.remainder(jnp.take(x, jnp.arange(2)), 3.0).sum()
+
+    g = sj.stable_jit(f)
+    first = float(g(np.arange(4.0)))
+    sj.fresh_trace_caches()
+    again = float(g(np.arange(4.0) + 4.0))
+    assert len(traces) == 1  # jax.clear_caches() would have forced a second trace
+    assert (first, again) == (1.0, 3.0)  # 0 + 1, and 4 % 3 + 5 % 3
+
+
+def test_signature_tells_shapes_dtypes_and_trees_apart():
+    a = sj.signature((np.ones(3), 1.0))
+    assert a == sj.signature((np.zeros(3), 5.0))
+    assert a != sj.signature((np.ones(3), 1))  # an int scalar traces differently
+    assert a != sj.signature((np.ones((3, 1)), 1.0))
+    assert a != sj.signature(((np.ones(3),), 1.0))
