@@ -99,14 +99,23 @@ class ProgramUse:
         )
 
 
+def _scales(req: Request) -> tuple[np.ndarray, np.ndarray]:
+    """(k,) posture and (k,) CoM weight scales of the request's samples: arguments per sample,
+    so that requests of different scales share one call."""
+    k = req.lane.shape[0]
+    return np.full(k, float(req.posture_scale)), np.full(k, float(req.com_scale))
+
+
 def _ik_rows(reqs: Sequence[Request]) -> tuple:
     """The IK's per-sample arguments of ``reqs``, their rows joined: lane, stance, goal,
-    q_init, q_prior, CoM shift (their ``also`` may differ: the IK does not read it)."""
+    q_init, q_prior, CoM shift, posture and CoM scales (their ``also`` may differ: the IK
+    does not read it)."""
     if len(reqs) == 1:
         r = reqs[0]
-        return (r.lane, r.stance, r.goal, r.q_init, r.q_prior, com_shift(r))
+        return (r.lane, r.stance, r.goal, r.q_init, r.q_prior, com_shift(r), *_scales(r))
     join = lambda *a: np.concatenate(a)  # noqa: E731
     tree = jax.tree_util.tree_map
+    scales = [_scales(r) for r in reqs]
     return (
         np.concatenate([r.lane for r in reqs]),
         tree(join, *(r.stance for r in reqs)),
@@ -114,6 +123,8 @@ def _ik_rows(reqs: Sequence[Request]) -> tuple:
         np.concatenate([r.q_init for r in reqs]),
         np.concatenate([r.q_prior for r in reqs]),
         np.concatenate([com_shift(r) for r in reqs]),
+        np.concatenate([p for p, _ in scales]),
+        np.concatenate([c for _, c in scales]),
     )
 
 
@@ -187,10 +198,12 @@ class Engine:
 
         w_plain = w._replace(clearance=0.0)
 
-        def ik_one(m, st, goal, q0, qp, shift, iters, scale, com_scale):
+        # Per sample: the model lane, stance, goal, q_init, q_prior, CoM shift, posture and CoM
+        # scales; per call (static): the iteration count (and the one solver's weights).
+        def ik_one(m, st, goal, q0, qp, shift, scale, com_scale, iters):
             return solve_ik(ictx, m, st, goal, q0, qp, w, iters, scale, shift, com_scale)
 
-        def ik_plain_one(m, st, goal, q0, qp, shift, iters, scale, com_scale):
+        def ik_plain_one(m, st, goal, q0, qp, shift, scale, com_scale, iters):
             return solve_ik(ictx, m, st, goal, q0, qp, w_plain, iters, scale, shift, com_scale)
 
         def retract_one(m, st, goal, q0, qp, shift, scale, com_scale):
@@ -204,7 +217,7 @@ class Engine:
         # tracing go; the retraction alone took 127 s to compile on an H200).
         terms = IKTerms(clearance=True, retraction=True)
 
-        def solve_one(m, st, goal, q0, qp, shift, w_args, iters, scale, com_scale):
+        def solve_one(m, st, goal, q0, qp, shift, scale, com_scale, w_args, iters):
             wt = with_static(w_args, w)
             return solve_ik(ictx, m, st, goal, q0, qp, wt, iters, scale, shift, com_scale, terms)
 
@@ -251,7 +264,7 @@ class Engine:
                 model = jax.device_put(stacked.model, rep)
             return lambda *args: jitted(model, *args)
 
-        self._ik_plain = batched(ik_plain_one, n_rows=5, n_static=3)
+        self._ik_plain = batched(ik_plain_one, n_rows=7, n_static=1)
         self._one = (
             self.one_solver
             and w.clearance > 0.0
@@ -262,19 +275,19 @@ class Engine:
             and not w.collision_all_pairs
         )
         if self._one:
-            solve = batched(solve_one, n_rows=5, n_static=4)
+            solve = batched(solve_one, n_rows=7, n_static=2)
             w_ik, w_r, n_r = weight_arguments(w), weight_arguments(wr), self.retract_iters
 
-            def ik(*a):  # lane, 5 rows, iters, posture scale, com scale
-                return solve(*a[:6], w_ik, *a[6:])
+            def ik(*a):  # lane, 7 rows, iters
+                return solve(*a[:8], w_ik, *a[8:])
 
-            def retract(*a):  # lane, 5 rows, posture scale, com scale
-                return solve(*a[:6], w_r, n_r, *a[6:])
+            def retract(*a):  # lane, 7 rows
+                return solve(*a, w_r, n_r)
 
             self._ik, self._retract = ik, retract
         else:
-            self._ik = batched(ik_one, n_rows=5, n_static=3)
-            self._retract = batched(retract_one, n_rows=5, n_static=2)
+            self._ik = batched(ik_one, n_rows=7, n_static=1)
+            self._retract = batched(retract_one, n_rows=7)
         if self.broad_phase:
             self._check = batched(check_broad, n_rows=2, whole_batch=True)
         else:
@@ -367,14 +380,13 @@ class Engine:
         ``ik_plain``, ``retract`` (with :attr:`one_solver`, the IK's program: under ``ik``),
         ``check``."""
         k = req.lane.shape[0]
-        args = (req.lane, req.stance, req.goal, req.q_init, req.q_prior, com_shift(req))
-        scales = (float(req.posture_scale), float(req.com_scale))
+        args = _ik_rows([req])
         out: dict[str, Callable[[], object]] = {}
         if req.iters > 0:
             ik = self._ik_of(req)
             name = "ik" if req.clearance else "ik_plain"
-            out[name] = lambda: self._chunks(name, ik, k, *args, static=(req.iters, *scales))
-        retract = lambda: self._chunks("retract", self._retract, k, *args, static=scales)  # noqa: E731
+            out[name] = lambda: self._chunks(name, ik, k, *args, static=(req.iters,))
+        retract = lambda: self._chunks("retract", self._retract, k, *args)  # noqa: E731
         if not self._one:
             out["retract"] = retract
         elif "ik" not in out:  # one solver: the retraction is the IK's program
@@ -394,27 +406,26 @@ class Engine:
 
     def evaluate_many(self, reqs: Sequence[Request]) -> list[Response]:
         """:meth:`evaluate` of every request, stage by stage across them, so that requests
-        share padded batches: the IK (one evaluation per program and static arguments:
-        clearance, iterations, posture and CoM scales), the check of every request's rows at
-        all its stances (one evaluation), the retraction of every collision-only failure (one
-        per scales) and their check (one). Each sample is evaluated on its own (``vmap``), so
-        a response does not depend on which requests share the call."""
+        share padded batches: the IK (one evaluation per program and iteration count: with or
+        without clearance; the posture and CoM scales are per-sample arguments), the check of
+        every request's rows at all its stances (one evaluation), the retraction of every
+        collision-only failure (one) and their check (one). Each sample is evaluated on its
+        own (``vmap``), so a response does not depend on which requests share the call."""
         t0 = time.perf_counter()
         qs: list[np.ndarray] = [np.asarray(r.q_init) for r in reqs]
         ks = [r.lane.shape[0] for r in reqs]
         ik_groups: dict[tuple, list[int]] = {}
         for j, r in enumerate(reqs):
             if r.iters > 0:
-                key = (r.clearance, r.iters, float(r.posture_scale), float(r.com_scale))
-                ik_groups.setdefault(key, []).append(j)
-        for (clear, iters, posture, com), members in ik_groups.items():
+                ik_groups.setdefault((r.clearance, r.iters), []).append(j)
+        for (clear, iters), members in ik_groups.items():
             args = _ik_rows([reqs[j] for j in members])
             (q,) = self._chunks(
                 "ik" if clear else "ik_plain",
                 self._ik if clear else self._ik_plain,
                 args[0].shape[0],
                 *args,
-                static=(iters, posture, com),
+                static=(iters,),
             )
             for j, part in zip(members, _split(q, [ks[j] for j in members]), strict=True):
                 qs[j] = part
@@ -429,19 +440,13 @@ class Engine:
                 idx = np.flatnonzero(np.isin(c[1], [Reason.ENV_COLLISION, Reason.SELF_COLLISION]))
                 if idx.size:
                     collided[j] = idx
-        retract_groups: dict[tuple, list[int]] = {}
-        for j in collided:
-            key = (float(reqs[j].posture_scale), float(reqs[j].com_scale))
-            retract_groups.setdefault(key, []).append(j)
         subs = {j: take(reqs[j], idx)._replace(q_init=qs[j][idx]) for j, idx in collided.items()}
         q_r: list[np.ndarray] = [np.zeros(0)] * len(reqs)
-        for (posture, com), members in retract_groups.items():
-            args = _ik_rows([subs[j] for j in members])
-            (q,) = self._chunks(
-                "retract", self._retract, args[0].shape[0], *args, static=(posture, com)
-            )
+        if subs:
+            args = _ik_rows(list(subs.values()))
+            (q,) = self._chunks("retract", self._retract, args[0].shape[0], *args)
             for j, part in zip(
-                members, _split(q, [collided[j].size for j in members]), strict=True
+                subs, _split(q, [idx.size for idx in collided.values()]), strict=True
             ):
                 q_r[j] = part
         rechecked = self._check_many(
