@@ -39,14 +39,24 @@ def signature(args: tuple[Any, ...]) -> Hashable:
     shape, dtype and weak type (a Python scalar is traced by its type, not its value)."""
     leaves, treedef = jax.tree_util.tree_flatten(args)
     return treedef, tuple(
-        (type(x), np.shape(x), str(getattr(x, "dtype", "")), getattr(x, "weak_type", None))
+        (type(x), np.shape(x), getattr(x, "dtype", None), getattr(x, "weak_type", None))
         for x in leaves
     )
 
 
-def stable_jit(fun: Callable[..., Any], **jit_kwargs: Any) -> Callable[..., Any]:
+def stable_jit(
+    fun: Callable[..., Any], leading: tuple[Any, ...] = (), **jit_kwargs: Any
+) -> Callable[..., Any]:
     """``jax.jit(fun, **jit_kwargs)`` that empties the tracing caches before it traces a
-    signature it has not seen (:func:`signature`; positional arguments only)."""
+    signature it has not seen (:func:`signature`; positional arguments only).
+
+    Args:
+        fun: The function.
+        leading: Arguments passed first on every call, the same objects each time (a model):
+            the returned function takes the others, and only theirs enter the signature (a
+            large pytree's flattening costs milliseconds a call).
+        **jit_kwargs: ``jax.jit``'s options (shardings), over all of ``fun``'s arguments.
+    """
     jitted = jax.jit(fun, **jit_kwargs)
     seen: set[Hashable] = set()
 
@@ -55,6 +65,6 @@ def stable_jit(fun: Callable[..., Any], **jit_kwargs: Any) -> Callable[..., Any]
         if key not in seen:
             fresh_trace_caches()
             seen.add(key)
-        return jitted(*args)
+        return jitted(*leading, *args)
 
     return call

@@ -60,3 +60,14 @@ def test_signature_tells_shapes_dtypes_and_trees_apart():
     assert a != sj.signature((np.ones(3), 1))  # an int scalar traces differently
     assert a != sj.signature((np.ones((3, 1)), 1.0))
     assert a != sj.signature(((np.ones(3),), 1.0))
+
+
+def test_leading_arguments_come_first_and_stay_out_of_the_signature(
+    monkeypatch: pytest.MonkeyPatch,
+):
+    clears: list[int] = []
+    monkeypatch.setattr(sj, "fresh_trace_caches", lambda: clears.append(1))
+    g = sj.stable_jit(lambda w, x: w["a"] * x - w["b"], leading=({"a": 3.0, "b": 1.0},))
+    assert float(g(2.0)) == 5.0
+    assert float(g(4.0)) == 11.0
+    assert len(clears) == 1

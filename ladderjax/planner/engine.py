@@ -253,16 +253,14 @@ class Engine:
                 return jax.vmap(fn, in_axes=in_axes)(m, *args)
 
             if mesh is None:
-                jitted, model = stable_jit(run), stacked.model
-            else:
-                # Samples (lane and every per-sample argument) split over the devices; the
-                # model and the static scalars on every device; results stay split until the
-                # host gathers them.
-                rep, rows = replicated_and_split(mesh)
-                shardings = (rep, rows, *([rows] * n_rows), *([rep] * n_static))
-                jitted = stable_jit(run, in_shardings=shardings, out_shardings=rows)
-                model = jax.device_put(stacked.model, rep)
-            return lambda *args: jitted(model, *args)
+                return stable_jit(run, leading=(stacked.model,))
+            # Samples (lane and every per-sample argument) split over the devices; the model
+            # and the static scalars on every device; results stay split until the host
+            # gathers them.
+            rep, rows = replicated_and_split(mesh)
+            shardings = (rep, rows, *([rows] * n_rows), *([rep] * n_static))
+            model = jax.device_put(stacked.model, rep)
+            return stable_jit(run, (model,), in_shardings=shardings, out_shardings=rows)
 
         self._ik_plain = batched(ik_plain_one, n_rows=7, n_static=1)
         self._one = (
