@@ -38,7 +38,7 @@ from ladderjax.physics.schedule import Schedule, interpolate, pad_schedule
 from ladderjax.physics.settings import PhysicsSettings
 from ladderjax.physics.trajectory import Trajectory, n_steps
 from ladderjax.sharding import axis_mesh, replicated_and_split
-from ladderjax.stable_jit import fresh_trace_caches
+from ladderjax.stable_jit import fresh_trace_caches, signature
 from ladderjax.variants.stack import stack_models
 
 if TYPE_CHECKING:
@@ -115,12 +115,7 @@ _COMPILED: dict[Any, Any] = {}
 
 def _compiled(program: Callable[..., Any], args: tuple[Any, ...]) -> tuple[Any, float]:
     """The program compiled for the shapes of ``args`` (cached) and the seconds it took."""
-    leaves, treedef = jax.tree_util.tree_flatten(args)
-    key = (
-        id(program),
-        treedef,
-        tuple((np.shape(x), str(getattr(x, "dtype", type(x)))) for x in leaves),
-    )
+    key = (id(program), signature(args))
     if key in _COMPILED:
         return _COMPILED[key], 0.0
     t0 = time.perf_counter()

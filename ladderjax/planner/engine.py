@@ -443,9 +443,8 @@ class Engine:
         if subs:
             args = _ik_rows(list(subs.values()))
             (q,) = self._chunks("retract", self._retract, args[0].shape[0], *args)
-            for j, part in zip(
-                subs, _split(q, [idx.size for idx in collided.values()]), strict=True
-            ):
+            sizes = [sub.lane.shape[0] for sub in subs.values()]
+            for j, part in zip(subs, _split(q, sizes), strict=True):
                 q_r[j] = part
         rechecked = self._check_many(
             [(subs[j].lane, subs[j].stance, subs[j].also, q_r[j]) for j in collided]
