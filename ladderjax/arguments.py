@@ -192,8 +192,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "results",
         type=Path,
+        nargs="+",
         metavar="RESULTS_DIR",
-        help="sweep folder holding results.parquet (or results.csv), or the file itself",
+        help="sweep folder holding results.parquet (or results.csv), or the file itself; "
+        "several are reported as one table (e.g. more seeds of the same sweep: --first-seed), "
+        "the plans found from the first",
     )
     p.add_argument("--out", type=Path, default=None, help="report folder (default: beside it)")
     p.add_argument(
@@ -247,7 +250,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--ladders", type=Path, default=DEFAULT_LADDERS, help="ladder grid YAML")
     p.add_argument("--out", type=Path, default=Path("runs/default"), help="results folder")
     p.add_argument(
-        "--seeds", type=int, default=1, help="planner seeds 0..K-1 (default %(default)s)"
+        "--seeds", type=int, default=1, help="planner seeds F..F+K-1 (default %(default)s)"
+    )
+    p.add_argument(
+        "--first-seed",
+        type=int,
+        default=0,
+        help="F, the first planner seed (default %(default)s): more seeds of an earlier sweep in "
+        "a new folder; `ladderjax report` merges the folders",
     )
     p.add_argument(
         "--device", choices=["cpu", "gpu"], default=None, help="JAX device (default: JAX's)"

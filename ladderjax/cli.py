@@ -284,29 +284,35 @@ def _cmd_validate_grid(args: argparse.Namespace) -> int:
     return 0
 
 
+def _results_file(results: Path) -> Path:
+    """A report's RESULTS_DIR argument as a file: the file itself, or the folder's table (the one
+    with validate-grid's columns, unless the sweep's table changed since)."""
+    if not results.is_dir():
+        return results
+    names = ("results_grip.parquet", "results.parquet", "results.csv")
+    found = [results / name for name in names if (results / name).is_file()]
+    stale = len(found) > 1 and found[0].name == names[0]
+    if stale and found[0].stat().st_mtime < found[1].stat().st_mtime:
+        print(f"{found[0]} is older than {found[1]}: not used", file=sys.stderr)
+        found = found[1:]
+    if not found:
+        raise field_error(
+            ConfigError, "RESULTS_DIR", str(results), "a folder with results.parquet or .csv"
+        )
+    return found[0]
+
+
 def _cmd_report(args: argparse.Namespace) -> int:
-    from ladderjax.report import read_results, write_report
+    from ladderjax.report import merge_results, write_report
     from ladderjax.report.table import variant_order
 
-    results = Path(args.results)
-    if results.is_dir():
-        # The table with validate-grid's columns, unless the sweep's table changed since.
-        names = ("results_grip.parquet", "results.parquet", "results.csv")
-        found = [results / name for name in names if (results / name).is_file()]
-        stale = len(found) > 1 and found[0].name == names[0]
-        if stale and found[0].stat().st_mtime < found[1].stat().st_mtime:
-            print(f"{found[0]} is older than {found[1]}: not used", file=sys.stderr)
-            found = found[1:]
-        if not found:
-            raise field_error(
-                ConfigError, "RESULTS_DIR", str(results), "a folder with results.parquet or .csv"
-            )
-        results = found[0]
-    out = args.out if args.out is not None else results.parent / "report"
+    files = [_results_file(Path(r)) for r in args.results]
+    results = files[0] if len(files) == 1 else files
+    out = args.out if args.out is not None else files[0].parent / "report"
     if out.exists() and not out.is_dir():
         raise field_error(ConfigError, "--out", str(out), "a folder (this is a file)")
-    # The table is checked (schema, ranges) before anything is written.
-    variants = variant_order(read_results(results))
+    # The table is checked (schema, ranges, one row per problem) before anything is written.
+    variants = variant_order(merge_results(files))
     if args.baseline is not None and args.baseline not in variants:
         raise field_error(
             ConfigError, "--baseline", args.baseline, f"a variant of the table: {variants}"
@@ -333,7 +339,7 @@ def _batch(args: argparse.Namespace, batched_default: int) -> int:
 
 def _check_validate_flags(args: argparse.Namespace) -> None:
     """``--seeds`` >= 1, and the physics flags only with ``--validate``."""
-    _check_at_least((("--seeds", args.seeds, 1),))
+    _check_at_least((("--seeds", args.seeds, 1), ("--first-seed", args.first_seed, 0)))
     for flag, value in (
         ("--physics-backend", args.physics_backend),
         ("--physics-threads", args.physics_threads),
@@ -421,9 +427,8 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     names = args.variant
     if names is None and args.variants is None:
         names = list(DEFAULT_SWEEP_VARIANTS)
-    spec = load_sweep(
-        variants_file, args.ladders, names, range(args.seeds), settings, args.mode, physics
-    )
+    seeds = range(args.first_seed, args.first_seed + args.seeds)
+    spec = load_sweep(variants_file, args.ladders, names, seeds, settings, args.mode, physics)
     bar = ProgressBar()
     try:
         result = launch_sweep(

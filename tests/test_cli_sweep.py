@@ -55,3 +55,31 @@ def test_unknown_mode_is_refused(capsys) -> None:
         cli.main(["sweep", "--mode", "parallel"])
     assert e.value.code == 2
     assert "--mode" in capsys.readouterr().err
+
+
+def test_first_seed_flag_names_the_sweeps_seeds(monkeypatch, tmp_path: Path) -> None:
+    """``--first-seed 2 --seeds 3``: seeds 2, 3 and 4 (more seeds of an earlier sweep), in the
+    spec and its resolved config; a negative first seed is refused in one line."""
+    seen = []
+
+    def fake_plan(self: GridPlanner, problems):
+        seen.append(self.spec)
+        raise SystemExit(0)
+
+    monkeypatch.setattr(GridPlanner, "__call__", fake_plan)
+    out = tmp_path / "out"
+    with pytest.raises(SystemExit):
+        cli.main(
+            ["sweep", "--first-seed", "2", "--seeds", "3", "--workers", "1", "--out", str(out)]
+        )
+    (spec,) = seen
+    assert spec.seeds == (2, 3, 4)
+    assert sweep_spec.sweep_inputs(spec)["seeds"] == [2, 3, 4]
+    config = json.loads((out / RESOLVED_JSON).read_text())["config"]
+    assert config["inputs"]["seeds"] == [2, 3, 4]
+
+
+def test_negative_first_seed_is_refused(capsys) -> None:
+    assert cli.main(["sweep", "--first-seed", "-1"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--first-seed = -1" in err

@@ -18,6 +18,7 @@ from jupyter_client.kernelspec import KernelSpecManager
 from matplotlib.image import imread
 from nbclient import NotebookClient
 
+from ladderjax import cli
 from ladderjax.errors import ConfigError
 from ladderjax.report import (
     NO_PLAN,
@@ -29,6 +30,7 @@ from ladderjax.report import (
     UNATTRIBUTED,
     attribution_table,
     heatmap_grid,
+    merge_results,
     plot_heatmaps,
     read_results,
     summary_markdown,
@@ -202,6 +204,50 @@ def test_results_round_trip(results: pd.DataFrame, tmp_path: Path, suffix: str) 
     pd.testing.assert_frame_equal(back, validate_results(results))
     n_empty = int(np.sum(results["blocking_constraint"].to_numpy() == ""))
     assert n_empty == 9 and int(np.sum(back["blocking_constraint"].to_numpy() == "")) == n_empty
+
+
+def _seed_table(seed: int) -> pd.DataFrame:
+    df = _table()
+    df["seed"] = seed
+    df["plan_path"] = [p.replace("_0.npz", f"_{seed}.npz") for p in df["plan_path"]]
+    return df
+
+
+def test_merged_results_are_one_table_with_plans_found_from_the_first_folder(
+    tmp_path: Path,
+) -> None:
+    """Seed 0 in one sweep folder, seed 1 in another (``sweep --first-seed 1``): merged, the rows
+    are both tables', the second's plan paths rebased onto the first folder, and the report's
+    drill-down links the second folder's plans; a problem in both folders is refused."""
+    first, second = tmp_path / "seed0", tmp_path / "more" / "seed1"
+    write_results(_seed_table(0), first / "results.csv")
+    write_results(_seed_table(1), second / "results.parquet")
+    plan = second / "plans" / "stock_0_0_1.json"
+    plan.parent.mkdir(parents=True)
+    plan.write_text("{}")
+    merged = merge_results([first / "results.csv", second / "results.parquet"])
+    assert len(merged) == 2 * len(_table())
+    assert sorted(set(merged["seed"])) == [0, 1]
+    ones = merged[merged["seed"] == 1]
+    assert set(ones["plan_path"]) == {f"../more/seed1/{p}" for p in _seed_table(1)["plan_path"]}
+    assert (first / ones["plan_path"].iloc[0]).parent.resolve() == plan.parent.resolve()
+    zeros = pd.DataFrame(merged[merged["seed"] == 0]).reset_index(drop=True)
+    pd.testing.assert_frame_equal(zeros, read_results(first / "results.csv"))
+
+    paths = write_report([first / "results.csv", second / "results.parquet"], tmp_path / "rep")
+    summary = next(p for p in paths if p.name == "summary.md").read_text()
+    assert "(../more/seed1/plans/stock_0_0_1.json)" in summary
+    assert "seed0/results.csv + " in summary
+    # The command line: folders, the report beside the first by default.
+    assert cli.main(["report", str(first), str(second)]) == 0
+    assert "(../../more/seed1/plans/stock_0_0_1.json)" in (first / "report/summary.md").read_text()
+
+    write_results(_seed_table(0), tmp_path / "again" / "results.csv")
+    with pytest.raises(ConfigError, match="one row per key") as info:
+        merge_results([first / "results.csv", tmp_path / "again" / "results.csv"])
+    assert "\n" not in str(info.value)
+    with pytest.raises(ConfigError, match="at least one"):
+        merge_results([])
 
 
 def test_read_results_rejects_bad_paths(tmp_path: Path) -> None:

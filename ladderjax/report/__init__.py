@@ -21,6 +21,7 @@ from .heatmaps import plot_heatmaps as plot_heatmaps
 from .intervals import ladder_success as ladder_success
 from .intervals import variant_success as variant_success
 from .intervals import wilson_interval as wilson_interval
+from .results_file import merge_results as merge_results
 from .results_file import read_results as read_results
 from .results_file import validate_results as validate_results
 from .results_file import write_results as write_results

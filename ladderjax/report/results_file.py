@@ -6,6 +6,8 @@ is allowed (a ``ConfigError``), never a pandas traceback.
 
 from __future__ import annotations
 
+import os
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -334,6 +336,38 @@ def read_results(path: str | Path) -> pd.DataFrame:
             ConfigError, "results file", str(path), f"a readable table ({first_line})"
         ) from e
     return validate_results(df, where=str(path))
+
+
+def merge_results(paths: Sequence[str | Path]) -> pd.DataFrame:
+    """Read several results files (e.g. one sweep's seeds 0..K-1 and another's K..) as one table.
+
+    Each row's ``plan_path`` is rebased from its own file's folder onto the first file's, so the
+    merged table's plans are found from the first folder, as a single sweep's are.
+
+    Args:
+        paths: The files (at least one).
+
+    Returns:
+        The validated union of their rows.
+
+    Raises:
+        ConfigError: A file as :func:`read_results` rejects it, or a (variant, ladder, seed) in
+            two files, or a variant whose parameters differ between them.
+    """
+    if not paths:
+        raise field_error(ConfigError, "results files", "[]", "at least one file")
+    base = Path(paths[0]).parent
+    tables = []
+    for path in paths:
+        df = read_results(path).copy()
+        folder = Path(path).parent
+        if folder.resolve() != base.resolve():
+            df["plan_path"] = [
+                os.path.relpath(folder / p, base) if p else "" for p in df["plan_path"]
+            ]
+        tables.append(df)
+    where = " + ".join(str(p) for p in paths)
+    return validate_results(pd.concat(tables, ignore_index=True), where=where)
 
 
 def write_results(df: pd.DataFrame, path: str | Path) -> Path:

@@ -27,7 +27,7 @@ from ladderjax.report.failures import FAILURE_NOTE, failure_counts, failure_rows
 from ladderjax.report.grip import GRIP_HEATMAP_PNG, grip_markdown, plot_grip_heatmap
 from ladderjax.report.heatmaps import plot_heatmaps
 from ladderjax.report.markdown import markdown_table
-from ladderjax.report.results_file import read_results, validate_results
+from ladderjax.report.results_file import merge_results, read_results, validate_results
 from ladderjax.report.table import (
     N_FULL_CYCLE,
     N_MOUNT,
@@ -328,7 +328,7 @@ def summary_markdown(
 
 
 def write_report(
-    results: str | Path | pd.DataFrame,
+    results: str | Path | Sequence[str | Path] | pd.DataFrame,
     out_dir: str | Path,
     *,
     difference: bool | None = None,
@@ -343,7 +343,9 @@ def write_report(
 
     Args:
         results: A results file (``.parquet`` / ``.csv``, see
-            :func:`~ladderjax.report.results_file.read_results`) or table.
+            :func:`~ladderjax.report.results_file.read_results`), several (one table, see
+            :func:`~ladderjax.report.results_file.merge_results`: e.g. the seeds of two
+            sweeps), or a table.
         out_dir: Target folder; created.
         difference: Add the heatmaps' row of differences from ``baseline``; default: when
             ``baseline`` is in the table beside another variant.
@@ -360,8 +362,11 @@ def write_report(
     """
     if isinstance(results, pd.DataFrame):
         df, source = validate_results(results), ""
-    else:
+    elif isinstance(results, str | Path):
         df, source = read_results(results), str(results)
+    else:  # the plan paths of a merged table are relative to the first file's folder
+        df, source = merge_results(results), " + ".join(f"{p}" for p in results)
+        source = source if len(results) > 1 else str(results[0])
     if difference is None:
         variants = variant_order(df)
         difference = baseline in variants and len(variants) > 1
@@ -390,8 +395,9 @@ def write_report(
     markdown = summary_markdown(df, images=True, source=source, baseline=baseline)
     # Design maps (shares per pair of design axes, least change per ladder) when variants differ.
     markdown += design_section(df, out)
-    if source:  # a results file: its folder holds the plans the table names
-        markdown += runs_markdown(df, Path(source).parent, out)
+    if not isinstance(results, pd.DataFrame):  # files: the first one's folder finds the plans
+        first = results if isinstance(results, str | Path) else results[0]
+        markdown += runs_markdown(df, Path(first).parent, out)
     summary.write_text(markdown)
     logger.info("wrote %s", summary)
     return [*written, summary]
