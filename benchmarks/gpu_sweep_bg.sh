@@ -30,6 +30,9 @@
 # `ladderjax validate-grid` on the host), timing.json (where the sweep's time went:
 # ladderjax.sweep.continuous.timing_record), timeline.txt (elapsed seconds at each committed
 # chunk), and with SAVE_SEEDS=1 seeds.tgz (the seed cache, to commit under benchmarks/seeds/).
+# With RUN_DELTA=1 a call's run.tgz.part-* hold only the run's files new since the previous
+# call's (16 MB parts; results.csv and resolved_config.json then travel inside them), so a sweep
+# whose plans outgrow the 64 MiB a call brings back still comes back whole, call by call.
 set -u
 export PYTHONUNBUFFERED=1 XLA_PYTHON_CLIENT_PREALLOCATE=false
 OUT=${OUT:-/tmp/out}
@@ -92,7 +95,12 @@ if alive; then
     echo "$(date -u +%T) call at +0 s: the sweep of pid $(cat "$STATE/pid") is still running" >>"$STATE/sweep.log"
 elif [ ! -f "$STATE/done" ]; then
     if [ ! -d "$RUN" ] && [ -n "${RUN_TGZ:-}" ] && [ -d "$RUN_TGZ" ]; then
-        mkdir -p "$(dirname "$RUN")" && cat "$RUN_TGZ"/run.tgz.part-* | tar xzf - -C "$(dirname "$RUN")"
+        # RUN_TGZ's own parts, then each subfolder's in name order (RUN_DELTA calls' deltas).
+        mkdir -p "$(dirname "$RUN")"
+        for d in "$RUN_TGZ" "$RUN_TGZ"/*/; do
+            compgen -G "$d/run.tgz.part-*" >/dev/null || continue
+            cat "$d"/run.tgz.part-* | tar xzf - -C "$(dirname "$RUN")"
+        done
     fi
     echo "$(date -u +%T) starting the sweep" >>"$STATE/sweep.log"
     [ -f "$STATE/t0" ] || date +%s >"$STATE/t0"
@@ -138,6 +146,18 @@ save
 if [ "${SAVE_JAX_CACHE:-0}" = 1 ] && [ -d "$JAX_CACHE" ]; then
     tar czf - -C "$JAX_CACHE" . | split -b 15M - "$OUT/jaxcache.tgz.part-"
     echo "jax cache: $(du -sh "$JAX_CACHE" | cut -f1) in $(ls "$OUT"/jaxcache.tgz.part-* | wc -l) parts" >>"$OUT/machine.txt"
+elif [ -d "$RUN" ] && [ "${RUN_DELTA:-0}" = 1 ]; then
+    # Only what changed since the previous call's tar (by ctime: a chunk is committed by a link,
+    # which keeps its mtime); the marker is touched before the listing, so a file written during
+    # the tar comes again next time. Unpack the calls' parts in call order.
+    rm -f "$OUT/results.csv" "$OUT/resolved_config.json"  # in the tar when they changed
+    touch "$STATE/tarred.new"
+    newer=()
+    [ -f "$STATE/tarred" ] && newer=(-cnewer "$STATE/tarred")
+    (cd "$(dirname "$RUN")" && find "$(basename "$RUN")" -type f "${newer[@]}") >"$STATE/tar_list"
+    tar czf - -C "$(dirname "$RUN")" -T "$STATE/tar_list" | split -b 16000000 - "$OUT/run.tgz.part-"
+    mv "$STATE/tarred.new" "$STATE/tarred"
+    echo "run delta: $(wc -l <"$STATE/tar_list") files" >>"$OUT/machine.txt"
 elif [ -d "$RUN" ]; then
     tar czf - -C "$(dirname "$RUN")" "$(basename "$RUN")" | split -b 15M - "$OUT/run.tgz.part-"
 fi
