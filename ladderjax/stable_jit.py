@@ -45,7 +45,7 @@ def signature(args: tuple[Any, ...]) -> Hashable:
 
 
 def stable_jit(
-    fun: Callable[..., Any], leading: tuple[Any, ...] = (), **jit_kwargs: Any
+    fun: Callable[..., Any], leading: tuple[Any, ...] = (), n_unsigned: int = 0, **jit_kwargs: Any
 ) -> Callable[..., Any]:
     """``jax.jit(fun, **jit_kwargs)`` that empties the tracing caches before it traces a
     signature it has not seen (:func:`signature`; positional arguments only).
@@ -55,13 +55,18 @@ def stable_jit(
         leading: Arguments passed first on every call, the same objects each time (a model):
             the returned function takes the others, and only theirs enter the signature (a
             large pytree's flattening costs milliseconds a call).
+        n_unsigned: The first ``n_unsigned`` arguments of each call (after ``leading``) stay out
+            of the signature too: arguments whose tree and shapes the caller keeps the same on
+            every call (a model passed per call, one of several of the same structure). Were
+            they to change, ``jax.jit`` would still retrace (results stay right); only the
+            tracing caches would not be emptied first.
         **jit_kwargs: ``jax.jit``'s options (shardings), over all of ``fun``'s arguments.
     """
     jitted = jax.jit(fun, **jit_kwargs)
     seen: set[Hashable] = set()
 
     def call(*args: Any) -> Any:
-        key = signature(args)
+        key = signature(args[n_unsigned:])
         if key not in seen:
             fresh_trace_caches()
             seen.add(key)

@@ -119,6 +119,30 @@ def stored_seeds(tmp_path_factory: pytest.TempPathFactory):
 
 
 @pytest.fixture(scope="session")
+def one_lane_engine():
+    """An engine of one stock lane of the default 8-rung structure at 16 samples a call. The
+    planner tests' setups of that structure (test_plan_checks, test_planner,
+    test_planner_search) pass it as ``build_setup(..., share=...)``: they share its programs,
+    so the engine is traced once a session, not once a module (~20 s a trace here). Its
+    static metadata is unified over their ladders (``with_statics_of``), so that each of them
+    can adopt it."""
+    from ladderjax.feasibility.check import make_context
+    from ladderjax.ladder.spec import LadderSpec
+    from ladderjax.models.grid import compile_grid
+    from ladderjax.planner.engine import Engine
+    from ladderjax.planner.ik import make_ik_context
+    from ladderjax.variants.hardware import HardwareVariant
+    from ladderjax.variants.stack import with_statics_of
+
+    ladders = [LadderSpec(71.0, 0.22), LadderSpec(90.0, 0.5), LadderSpec(80.0, 0.25)]
+    every = compile_grid(ladders, [HardwareVariant()]).stacked
+    grid = compile_grid(ladders[:1], [HardwareVariant()])
+    ctx = make_context(grid.models[0])
+    stacked = with_statics_of(grid.stacked, every)
+    return Engine(stacked, ctx, make_ik_context(grid.models[0], ctx), batch=16)
+
+
+@pytest.fixture(scope="session")
 def tiny_inputs(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A folder with the tiny sweep's ``hw.yaml`` and ``grid.yaml`` (``tests/sweep_inputs.py``)."""
     return sweep_inputs.write_inputs(tmp_path_factory.mktemp("tiny_inputs"))

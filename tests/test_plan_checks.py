@@ -28,6 +28,7 @@ from mujoco import mjx
 from ladderjax.feasibility.check import batched_check, intended_pairs, make_context
 from ladderjax.feasibility.holds import Stance
 from ladderjax.ladder.spec import LadderSpec
+from ladderjax.planner.engine import Engine
 from ladderjax.planner.plan import Plan
 from ladderjax.planner.run import build_setup, plan_all
 from ladderjax.planner.settings import PlannerSettings
@@ -42,8 +43,12 @@ MOUNT = list(PRIMITIVE_NAMES[:3])
 
 
 @pytest.fixture(scope="module")
-def planned():
-    setup = build_setup([LADDER], [HardwareVariant()], SETTINGS, batch=16)
+def setup(one_lane_engine):
+    return build_setup([LADDER], [HardwareVariant()], SETTINGS, batch=16, share=one_lane_engine)
+
+
+@pytest.fixture(scope="module")
+def planned(setup):
     (batched,) = plan_all(setup, SETTINGS, "batched")
     (sequential,) = plan_all(setup, SETTINGS, "sequential")
     return setup.problems[0].model, {"batched": batched, "sequential": sequential}
@@ -150,3 +155,44 @@ def test_plan_paths_are_continuous(planned, mode) -> None:
     assert np.all(np.diff(plan.t_s) >= 0.0)
     # The root moves little between neighbours too (no teleport of the floating base).
     assert np.linalg.norm(np.diff(plan.qpos[:, :3], axis=0), axis=1).max() < 0.05
+
+
+def test_an_engine_sharing_programs_checks_its_own_model(setup, planned, recheck) -> None:
+    """A setup of another ladder of the same structure (90 deg / 0.5 m: 8 rungs, as 71 deg /
+    0.22 m) shares the first setup's compiled programs (``share``; no new trace), and its
+    check reads its own ladder: its verdicts on the batched plan's configurations equal a fresh
+    batched check of the other ladder's model, and differ from the first ladder's verdicts
+    (all feasible there) somewhere. An engine of other weights builds its own programs."""
+    from ladderjax.planner.protocol import Request
+
+    _, plans = planned
+    plan = plans["batched"]
+    other = build_setup(
+        [LadderSpec(90.0, 0.5)], [HardwareVariant()], SETTINGS, 16, share=setup.engine
+    )
+    assert other.engine.compiled is setup.engine.compiled
+    own = Engine(
+        other.engine.stacked,
+        other.engine.ctx,
+        other.engine.ictx,
+        16,
+        retract_iters=11,
+        share=setup.engine,
+    )
+    assert own.compiled is not setup.engine.compiled
+
+    idx = np.arange(min(RECHECK_CHUNK, plan.qpos.shape[0]))
+    stances = Stance(*(np.asarray(f)[plan.stance_id[idx]] for f in plan.stances))
+    q = plan.qpos[idx]
+    req = Request(np.zeros(idx.size, np.int32), stances, None, stances, q, q, 0, "all")
+    got = other.engine.evaluate(req)
+    first = setup.engine.evaluate(req)
+    assert first.feasible.all()
+    model_b = other.problems[0].model
+    ctx_b = make_context(model_b)
+    pad = np.concatenate([idx, np.full(RECHECK_CHUNK - idx.size, idx[0])])
+    stances_p = Stance(*(np.asarray(f)[plan.stance_id[pad]] for f in plan.stances))
+    ref = recheck[1](mjx.put_model(model_b), stances_p, jnp.asarray(plan.qpos[pad]))
+    np.testing.assert_array_equal(got.feasible, np.asarray(ref.feasible)[: idx.size])
+    assert not got.feasible.all()
+    assert ctx_b.env_pairs.geom1.shape == recheck[0].env_pairs.geom1.shape

@@ -108,16 +108,17 @@ def test_stance_jacobian_equals_finite_differences(ik: IKSetup) -> None:
 
 
 @pytest.fixture(scope="module")
-def unmountable():
+def unmountable(one_lane_engine):
     """Rung spacing far beyond the robot's reach: a 0.5 m spacing at 90 deg puts the mounting
     rung ~1 m up and rung 0 at 0.5 m, higher than a foot can step. The ladder has the default
     8 rungs, as tests/test_plan_checks.py's: one lane of one model structure at 16 samples per
-    call, so the two share the engine's compiled programs (JAX's persistent cache)."""
+    call, so the two share the engine's programs (``one_lane_engine``, tests/conftest.py)."""
     ladder = LadderSpec(incline_deg=90.0, rung_spacing_m=0.5)
     # A work budget (1 attempt of 8 samples), no wall-clock cutoff: the outcome does not depend
     # on the machine's load (the cutoff itself is tested below with a scripted engine).
     settings = PlannerSettings(n_samples=8, time_limit_s=None, rungs=1, seed=3, max_attempts=1)
-    setup = build_setup([ladder], [HardwareVariant()], settings, batch=16)
+    setup = build_setup([ladder], [HardwareVariant()], settings, batch=16, share=one_lane_engine)
+    assert setup.engine.compiled is one_lane_engine.compiled
     return setup, settings
 
 

@@ -52,13 +52,14 @@ PLACE_LFOOT = 1
 # One engine batch for every test here: the 50 samples run in 4 calls of 16; a sequential
 # evaluation pads its one sample to 16. One lane of the default 8-rung structure at 16 samples,
 # as tests/test_plan_checks.py's and tests/test_planner.py's: the three share the engine's
-# compiled programs through JAX's persistent cache.
+# programs (``one_lane_engine``, tests/conftest.py), traced once.
 BATCH = 16
 
 
 @pytest.fixture(scope="module")
-def setup():
-    s = build_setup([LADDER], [HardwareVariant()], SETTINGS, batch=BATCH)
+def setup(one_lane_engine):
+    s = build_setup([LADDER], [HardwareVariant()], SETTINGS, batch=BATCH, share=one_lane_engine)
+    assert s.engine.compiled is one_lane_engine.compiled
     warm_up(s, SETTINGS)
     return s
 

@@ -6,7 +6,8 @@ runs it through three jitted, fixed-batch functions (IK, retraction, check), pad
 chunk, so that the number of compiled programs does not depend on the requests. Samples that
 fail only by collision go through the retraction (IK with the penetration residual) and are
 checked again, as the paper's Algorithm 1 does. The drivers that feed it many planners'
-requests live in :mod:`ladderjax.planner.drivers`.
+requests live in :mod:`ladderjax.planner.drivers`; the jitted programs, which engines of one
+structure can share, in :mod:`ladderjax.planner.programs`.
 
 With ``devices`` (several local devices), each compiled call shards its sample axis over a 1-D
 mesh of them (``jax.sharding.NamedSharding``; the stacked model replicated on every device), each
@@ -25,27 +26,19 @@ a sharded call may span.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import InitVar, dataclass
 from typing import TYPE_CHECKING
 
 import jax
-import jax.numpy as jnp
 import numpy as np
-from mujoco import mjx
 
-from ladderjax.feasibility.check import CheckContext, Feasibility, Reason, check, check_batch
+from ladderjax.feasibility.check import CheckContext, Reason
 from ladderjax.feasibility.holds import Stance
-from ladderjax.planner.ik import (
-    STATIC_WEIGHT_FIELDS,
-    IKContext,
-    IKTerms,
-    IKWeights,
-    solve_ik,
-    weight_arguments,
-    with_static,
-)
+from ladderjax.planner.ik import IKContext, IKWeights
+from ladderjax.planner.programs import ProgramSpec, build_programs, programs_key
 from ladderjax.planner.protocol import (
     N_CONTACT_SLOTS,
     Request,
@@ -56,7 +49,6 @@ from ladderjax.planner.protocol import (
     take,
 )
 from ladderjax.sharding import axis_mesh, replicated_and_split
-from ladderjax.stable_jit import stable_jit
 from ladderjax.variants.stack import StackedModel
 
 if TYPE_CHECKING:
@@ -133,24 +125,6 @@ def _split(values: np.ndarray, sizes: Sequence[int]) -> list[np.ndarray]:
     return np.split(values, np.cumsum(sizes)[:-1])
 
 
-def _gather(stacked: StackedModel, lane: jax.Array) -> mjx.Model:
-    return jax.tree_util.tree_map(
-        lambda x, a: x if a is None else x[lane], stacked.model, stacked.in_axes
-    )
-
-
-def _worst(f) -> jax.Array:
-    return jnp.select(
-        [
-            f.reason == Reason.JOINT_LIMIT,
-            f.reason == Reason.ENV_COLLISION,
-            f.reason == Reason.SELF_COLLISION,
-        ],
-        [f.limits.worst, f.env_collision.worst, f.self_collision.worst],
-        -1,
-    ).astype(jnp.int32)
-
-
 @dataclass(eq=False)
 class Engine:
     """Jitted, fixed-batch evaluation over a stacked model of problems.
@@ -175,6 +149,10 @@ class Engine:
             against). Applies where the two differ only in weights: the IK with clearance and
             no retraction, the retraction without clearance, the same candidate count, the
             candidate pairs (not ``collision_all_pairs``).
+        share: Another engine whose programs this one uses where their
+            :func:`~ladderjax.planner.programs.programs_key` agree (else this one builds its
+            own): a second grid of the same structure then costs no trace and no compile.
+            Not kept.
     """
 
     stacked: StackedModel
@@ -187,117 +165,45 @@ class Engine:
     devices: tuple[Device, ...] | None = None
     broad_phase: bool = False
     one_solver: bool = True
+    share: InitVar[Engine | None] = None
 
-    def __post_init__(self) -> None:
-        stacked, ctx, ictx = self.stacked, self.ctx, self.ictx
-        axes = stacked.in_axes
-        w, wr = self.weights, self.retract_weights
+    def __post_init__(self, share: Engine | None) -> None:
         mesh = axis_mesh(self.devices, BATCH_AXIS)
         self.n_devices = 1 if mesh is None else mesh.size
         self.padded_batch = self.batch * self.n_devices
-
-        w_plain = w._replace(clearance=0.0)
-
-        # Per sample: the model lane, stance, goal, q_init, q_prior, CoM shift, posture and CoM
-        # scales; per call (static): the iteration count (and the one solver's weights).
-        def ik_one(m, st, goal, q0, qp, shift, scale, com_scale, iters):
-            return solve_ik(ictx, m, st, goal, q0, qp, w, iters, scale, shift, com_scale)
-
-        def ik_plain_one(m, st, goal, q0, qp, shift, scale, com_scale, iters):
-            return solve_ik(ictx, m, st, goal, q0, qp, w_plain, iters, scale, shift, com_scale)
-
-        def retract_one(m, st, goal, q0, qp, shift, scale, com_scale):
-            n = self.retract_iters
-            return solve_ik(ictx, m, st, goal, q0, qp, wr, n, scale, shift, com_scale)
-
-        # The IK with clearance and the retraction as ONE program, their weights arguments:
-        # the same kinematics, candidate pairs and LM step, the retraction's step a branch its
-        # gain turns off (one compile fewer: on one core of a 2-core Xeon the merged program
-        # compiles 5.6 s longer than the IK alone and the retraction's 49 s of XLA and 16 s of
-        # tracing go; the retraction alone took 127 s to compile on an H200).
-        terms = IKTerms(clearance=True, retraction=True)
-
-        def solve_one(m, st, goal, q0, qp, shift, scale, com_scale, w_args, iters):
-            wt = with_static(w_args, w)
-            return solve_ik(ictx, m, st, goal, q0, qp, wt, iters, scale, shift, com_scale, terms)
-
-        def outputs(f: Feasibility) -> tuple[jax.Array, ...]:
-            return (
-                f.feasible,
-                f.reason,
-                _worst(f),
-                f.stability_margin,
-                f.equilibrium.forces_n,
-                f.equilibrium.joint_torque_nm,
-            )
-
-        def check_one(m, st, q):
-            return outputs(check(ctx, m, st, q))
-
-        def check_broad(m, st, q):
-            # The broad phase; the batch again with every exact distance where it cannot
-            # settle it (check_batch).
-            f, _ = check_batch(ctx, m, st, q, axes)
-            return outputs(f)
-
-        def batched(fn, n_rows, n_static=0, whole_batch=False):
-            # The stacked model is an argument, not a constant closed over: the compiled
-            # programs then depend on the grid's shape only (the persistent cache serves every
-            # grid of that size, and no model data is baked into them). ``whole_batch``: ``fn``
-            # takes the batch itself (it vmaps inside).
-            def run(model, lane, *args):
-                m = _gather(StackedModel(model, axes, stacked.size), lane)
-                if whole_batch:
-                    return fn(m, *args)
-                in_axes = (axes, *([0] * n_rows), *([None] * n_static))
-                return jax.vmap(fn, in_axes=in_axes)(m, *args)
-
-            if mesh is None:
-                return stable_jit(run, leading=(stacked.model,))
-            # Samples (lane and every per-sample argument) split over the devices; the model
-            # and the static scalars on every device; results stay split until the host
-            # gathers them.
-            rep, rows = replicated_and_split(mesh)
-            shardings = (rep, rows, *([rows] * n_rows), *([rep] * n_static))
-            model = jax.device_put(stacked.model, rep)
-            return stable_jit(run, (model,), in_shardings=shardings, out_shardings=rows)
-
-        self._ik_plain = batched(ik_plain_one, n_rows=7, n_static=1)
-        self._one = (
-            self.one_solver
-            and w.clearance > 0.0
-            and wr.clearance == 0.0
-            and w.collision == 0.0
-            and wr.collision > 0.0
-            and all(getattr(w, f) == getattr(wr, f) for f in STATIC_WEIGHT_FIELDS)
-            and not w.collision_all_pairs
+        spec = ProgramSpec(
+            self.ctx,
+            self.ictx,
+            self.weights,
+            self.retract_weights,
+            self.retract_iters,
+            self.broad_phase,
+            self.one_solver,
         )
-        if self._one:
-            solve = batched(solve_one, n_rows=7, n_static=2)
-            w_ik, w_r, n_r = weight_arguments(w), weight_arguments(wr), self.retract_iters
-
-            def ik(*a):  # lane, 7 rows, iters
-                return solve(*a[:8], w_ik, *a[8:])
-
-            def retract(*a):  # lane, 7 rows
-                return solve(*a, w_r, n_r)
-
-            self._ik, self._retract = ik, retract
+        key = programs_key(spec, self.stacked, self.devices)
+        if share is not None and share.compiled.key == key:
+            self.compiled = share.compiled
         else:
-            self._ik = batched(ik_one, n_rows=7, n_static=1)
-            self._retract = batched(retract_one, n_rows=7)
-        if self.broad_phase:
-            self._check = batched(check_broad, n_rows=2, whole_batch=True)
-        else:
-            self._check = batched(check_one, n_rows=2)
+            self.compiled = build_programs(spec, self.stacked, key, mesh)
+        model = self.stacked.model
+        if mesh is not None:  # the model on every device (replicated), once per engine
+            model = jax.device_put(model, replicated_and_split(mesh)[0])
+        progs = self.compiled
+        self._one = progs.one
+        self._ik = functools.partial(progs.ik, model)
+        self._ik_plain = functools.partial(progs.ik_plain, model)
+        self._retract = functools.partial(progs.retract, model)
+        self._check = functools.partial(progs.check, model)
         self.calls = 0
         self.samples = 0
         self.seconds = 0.0
         self.programs_used: dict[str, ProgramUse] = {}
 
     def on_devices(self, devices: Sequence[Device] | None) -> Engine:
-        """The same engine sharding its calls over ``devices`` (compiles anew on first use)."""
-        return dataclasses.replace(self, devices=None if devices is None else tuple(devices))
+        """The same engine sharding its calls over ``devices`` (compiles anew on first use,
+        unless they are this engine's)."""
+        devices = None if devices is None else tuple(devices)
+        return dataclasses.replace(self, devices=devices, share=self)
 
     def _chunks(
         self, name: str, fn: Callable, k: int, *arrays, static: Sequence = ()

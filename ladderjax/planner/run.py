@@ -28,6 +28,7 @@ from ladderjax.planner.seed_setup import leg_geometry
 from ladderjax.planner.settings import PlannerSettings, Problem
 from ladderjax.planner.stages import request, start_stance
 from ladderjax.variants.hardware import HardwareVariant
+from ladderjax.variants.stack import adopt_statics
 
 log = logging.getLogger(__name__)
 Mode = Literal["batched", "sequential"]
@@ -63,18 +64,25 @@ def build_setup(
     check_settings: CheckSettings | None = None,
     seed_workers: int | None = None,
     cache_dir: Path | Literal["default"] | None = "default",
+    share: Engine | None = None,
 ) -> Setup:
     """Compile and stack the (variant, ladder) scenes, compute the mink seeds per ladder (and
     per leg geometry of the variants).
 
     Problems are variant-major (``v * len(ladders) + l``), as :func:`compile_grid` stacks them.
     The seed sets come from :func:`ladderjax.planner.seed_sets.seed_sets` (``seed_workers``
-    processes, the seed cache ``cache_dir``).
+    processes, the seed cache ``cache_dir``). ``share``: an engine whose compiled programs the
+    setup's engine uses if they fit (:class:`~ladderjax.planner.engine.Engine`'s ``share``:
+    the same structure, contexts and batch shapes; other ladders of as many rungs fit).
     """
     t0 = time.perf_counter()
     grid = compile_grid(ladders, variants)
     ctx = make_context(grid.models[0], check_settings)
-    engine = Engine(grid.stacked, ctx, make_ik_context(grid.models[0], ctx), batch=batch)
+    ictx = make_ik_context(grid.models[0], ctx)
+    stacked = grid.stacked
+    if share is not None:  # the shared programs' static metadata, where it is right for ours
+        stacked = adopt_statics(stacked, share.stacked) or stacked
+    engine = Engine(stacked, ctx, ictx, batch=batch, share=share)
     build_s = time.perf_counter() - t0
     steps = sequence(settings.rungs)
     for ladder in ladders:

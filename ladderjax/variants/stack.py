@@ -145,6 +145,55 @@ def _unify_statics(models: list[mjx.Model]) -> list[mjx.Model]:
     return [m.replace(_impl=i, **updates) for m, i in zip(models, impls, strict=True)]
 
 
+def adopt_statics(stacked: StackedModel, like: StackedModel) -> StackedModel | None:
+    """``stacked`` with the static metadata of ``like`` (another stack of the same structure),
+    where that metadata is correct for it as :func:`_unify_statics` defines it: every
+    ``*_sameframe`` entry equal to ``stacked``'s or 0 (the full transform), every bounding
+    radius at least ``stacked``'s. The two then have one pytree structure, so that programs
+    traced for ``like`` (the model an argument) serve ``stacked`` without a new trace.
+
+    Returns:
+        The stack with ``like``'s statics, or ``None`` where they are not correct for it (or
+        the structures differ otherwise).
+    """
+    model, ref = stacked.model, like.model
+    updates: dict[str, np.ndarray] = {}
+    for name in ("body_sameframe", "geom_sameframe", "site_sameframe"):
+        if not hasattr(model, name):
+            continue
+        own, theirs = np.asarray(getattr(model, name)), np.asarray(getattr(ref, name))
+        if own.shape != theirs.shape or not np.all((theirs == own) | (theirs == 0)):
+            return None
+        updates[name] = theirs
+    impl, ref_impl = model._impl, ref._impl  # pyright: ignore[reportPrivateUsage]
+    if hasattr(impl, "geom_rbound_hfield"):
+        own, theirs = np.asarray(impl.geom_rbound_hfield), np.asarray(ref_impl.geom_rbound_hfield)
+        if own.shape != theirs.shape or not np.all(theirs >= own):
+            return None
+        impl = impl.replace(geom_rbound_hfield=ref_impl.geom_rbound_hfield)
+    adopted = model.replace(_impl=impl, **updates)
+    treedef = jax.tree_util.tree_structure(adopted)
+    if treedef != jax.tree_util.tree_structure(ref):
+        return None
+    axes = jax.tree_util.tree_leaves(stacked.in_axes, is_leaf=lambda x: x is None)
+    return stacked._replace(model=adopted, in_axes=jax.tree_util.tree_unflatten(treedef, axes))
+
+
+def with_statics_of(stacked: StackedModel, others: StackedModel) -> StackedModel:
+    """``stacked`` (one structure) with the unified statics of ``others``, a stack of models of
+    that structure that includes ``stacked``'s (:func:`_unify_statics`: correct for each of
+    them), so that stacks of any of those models can :func:`adopt_statics` it.
+
+    Raises:
+        ModelError: ``others``' statics are not correct for ``stacked`` (its models are not
+            among those ``others`` unified).
+    """
+    out = adopt_statics(stacked, others)
+    if out is None:
+        raise ModelError("the stack's models are not among those whose statics were unified")
+    return out
+
+
 class StackedModel(NamedTuple):
     """A batched ``mjx.Model`` and the ``in_axes`` that vmap over it.
 
