@@ -71,3 +71,27 @@ def test_leading_arguments_come_first_and_stay_out_of_the_signature(
     assert float(g(2.0)) == 5.0
     assert float(g(4.0)) == 11.0
     assert len(clears) == 1
+
+
+def test_unsigned_arguments_stay_out_of_the_signature_and_still_retrace_on_a_new_shape(
+    monkeypatch: pytest.MonkeyPatch,
+):
+    """``n_unsigned``: a model passed per call (several of one structure) is not flattened into
+    the signature; its values reach the program (no constant baked in), and were its shape to
+    change, ``jax.jit`` still retraces (the result right), only without emptying the caches."""
+    clears: list[int] = []
+    traces: list[int] = []
+    monkeypatch.setattr(sj, "fresh_trace_caches", lambda: clears.append(1))
+
+    def f(w, x):
+        traces.append(1)
+        return (w["a"] * x).sum()
+
+    g = sj.stable_jit(f, n_unsigned=1)
+    assert float(g({"a": np.full(2, 3.0)}, np.ones(2))) == 6.0
+    assert float(g({"a": np.full(2, 5.0)}, np.ones(2))) == 10.0  # another model, one trace
+    assert (len(clears), len(traces)) == (1, 1)
+    assert float(g({"a": np.full(3, 2.0)}, 1.0)) == 6.0  # x's signature changed: a clear
+    assert (len(clears), len(traces)) == (2, 2)
+    assert float(g({"a": np.full(4, 2.0)}, 1.0)) == 8.0  # only the unsigned shape changed
+    assert (len(clears), len(traces)) == (2, 3)

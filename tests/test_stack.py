@@ -15,7 +15,7 @@ from ladderjax.ladder.spec import LadderSpec
 from ladderjax.models.scene import robot_spec, scene_spec
 from ladderjax.robot.hubo import RobotBuild
 from ladderjax.variants.hardware import HardwareVariant
-from ladderjax.variants.stack import host_model, stack_models
+from ladderjax.variants.stack import adopt_statics, host_model, stack_models, with_statics_of
 
 VARIANTS = (
     HardwareVariant(name="stock"),
@@ -112,3 +112,42 @@ def test_unified_statics_keep_mjx_collisions_right(scenes: list[mujoco.MjModel])
     batched = jax.jit(jax.vmap(contact_dist, in_axes=(stacked.in_axes,)))(stacked.model)
     np.testing.assert_allclose(np.asarray(batched[1]), np.asarray(single), atol=1e-4)
     assert dataclasses.is_dataclass(stacked.model)
+
+
+def test_a_stack_adopts_statics_only_where_they_are_right_for_it(
+    scenes: list[mujoco.MjModel],
+) -> None:
+    """Two ladders' one-lane stacks: where their MJX statics differ (sameframe flags) their
+    pytree structures differ, so programs traced for one would retrace for the other. Each
+    adopts the statics unified over both (``with_statics_of``: one structure then, each flag
+    its own or 0, each radius at least its own); statics wrong for a stack (a flag neither its
+    own nor 0, a smaller bounding radius) are refused."""
+    a, b = stack_models([scenes[0]]), stack_models([scenes[1]])
+    both = stack_models([scenes[0], scenes[1]])
+    tree = jax.tree_util.tree_structure
+    assert tree(a.model) != tree(b.model)  # these two ladders' statics differ
+    direct = adopt_statics(b, a)  # a's own statics: right for b, or refused
+    assert direct is None or tree(direct.model) == tree(a.model)
+    a2, b2 = with_statics_of(a, both), with_statics_of(b, both)
+    assert tree(a2.model) == tree(b2.model) == tree(both.model)
+    assert adopt_statics(b, a2) is not None  # b takes a's unified statics
+    for name in ("body_sameframe", "geom_sameframe"):
+        own, got = np.asarray(getattr(a.model, name)), np.asarray(getattr(a2.model, name))
+        assert np.all((got == own) | (got == 0))
+    # The geometry itself is untouched: every array leaf equal.
+    for x, y in zip(
+        jax.tree_util.tree_leaves(a.model), jax.tree_util.tree_leaves(a2.model), strict=True
+    ):
+        np.testing.assert_array_equal(np.asarray(x), np.asarray(y))
+
+    own = np.asarray(a.model.geom_sameframe)
+    wrong = own.copy()
+    wrong[0] = own[0] + 1  # neither its own flag nor 0
+    bad = a._replace(model=a.model.replace(geom_sameframe=wrong))
+    assert adopt_statics(a, bad) is None
+    with pytest.raises(ModelError, match="not among those"):
+        with_statics_of(a, bad)
+    impl = a.model._impl  # pyright: ignore[reportPrivateUsage]
+    if hasattr(impl, "geom_rbound_hfield"):
+        small = impl.replace(geom_rbound_hfield=np.asarray(impl.geom_rbound_hfield) - 1.0)
+        assert adopt_statics(a, a._replace(model=a.model.replace(_impl=small))) is None
