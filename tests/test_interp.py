@@ -9,6 +9,7 @@ the stance) each midpoint is checked at, the failure it reports and the repair i
 from __future__ import annotations
 
 import dataclasses
+import itertools
 from collections.abc import Callable
 
 import numpy as np
@@ -209,3 +210,60 @@ def test_midpoint_averages_the_root_quaternion_in_one_hemisphere() -> None:
     assert m[7] == pytest.approx(0.5)
     np.testing.assert_allclose(np.linalg.norm(m[ROOT_QUAT]), 1.0)
     assert 2 * np.arctan2(m[6], m[3]) == pytest.approx(0.6)
+
+
+def test_guided_goals_are_the_moving_limbs_world_midpoints_by_mujoco() -> None:
+    """With a guide, each midpoint's goal is the guide's holds at the world midpoint of the
+    limb's points and axes at the two neighbours (MuJoCo C's frames, a fresh ``MjData`` per
+    configuration), every other field the holds' own, and the free limbs free."""
+    import mujoco
+
+    from ladderjax.feasibility.holds import LIMBS, foot_on_ground
+    from ladderjax.ladder.spec import LadderSpec
+    from ladderjax.models.scene import scene_spec
+    from ladderjax.planner.holdspec import stance_of
+    from ladderjax.planner.interp import Guide
+
+    model = scene_spec(LadderSpec()).spec.compile()
+    holds = {
+        "left_foot": foot_on_ground(model, "L", 0.1, 0.1),
+        "right_hand": foot_on_ground(model, "R", 0.0, -0.1)._replace(body_id=np.array(20)),
+    }
+    guide = Guide(model, holds)
+    adr = np.array([model.jnt_qposadr[j] for j in range(1, model.njnt)])
+    rng = np.random.default_rng(5)
+    knots = [np.array(model.key_qpos[0]) for _ in range(3)]
+    for q in knots[1:]:
+        q[adr] += rng.uniform(-0.4, 0.4, adr.size)
+    knots[2][adr] += 0.3
+    s = _settings(eps_rad=0.05, max_depth=2)
+    engine = FakeEngine()
+    _drive(interpolate(0, knots, [free_stance()] * 2, adr, s, guide=guide), engine)
+    first = engine.requests[0]
+    template = stance_of(holds)
+
+    def world(q: np.ndarray, limb: str) -> tuple[np.ndarray, np.ndarray]:
+        d = mujoco.MjData(model)
+        d.qpos[:] = q
+        mujoco.mj_kinematics(model, d)
+        h = holds[limb]
+        rot = d.xmat[int(h.body_id)].reshape(3, 3)
+        return d.xpos[int(h.body_id)] + h.point_local_m @ rot.T, h.axis_local @ rot.T
+
+    assert first.goal.point_world_m.shape[0] == 2  # one midpoint per knot gap
+    for j, (a, b) in enumerate(itertools.pairwise(knots)):
+        for i, limb in enumerate(LIMBS):
+            for field in template._fields:
+                got = np.asarray(getattr(first.goal, field))[j, i]
+                want = np.asarray(getattr(template, field))[i]
+                if limb in holds and field in ("point_world_m", "axis_world"):
+                    (pa, xa), (pb, xb) = world(a, limb), world(b, limb)
+                    if field == "point_world_m":
+                        want = 0.5 * (pa + pb)
+                    else:
+                        want = (xa + xb) / np.maximum(
+                            np.linalg.norm(xa + xb, axis=1, keepdims=True), 1e-9
+                        )
+                np.testing.assert_allclose(got, want, rtol=0, atol=1e-12, err_msg=field)
+    # The later levels' goals come from the same frames: their pairs share configurations.
+    assert len(engine.requests) >= 2

@@ -26,7 +26,7 @@ from typing import TYPE_CHECKING, NamedTuple
 import mujoco
 import numpy as np
 
-from ladderjax.feasibility.holds import Hold, Limb, Stance, stack_stances
+from ladderjax.feasibility.holds import LIMBS, Hold, Limb, Stance, stack_stances
 from ladderjax.planner.holdspec import free_stance, stance_of
 from ladderjax.planner.protocol import (
     N_CONTACT_SLOTS,
@@ -35,6 +35,7 @@ from ladderjax.planner.protocol import (
     empty_response,
     rows,
 )
+from ladderjax.planner.scratch import scratch_data
 from ladderjax.robot.names import BODY_JOINTS
 from ladderjax.robot.root import ROOT_QUAT, blend_quat
 
@@ -90,23 +91,37 @@ def _limb_frames(guide: Guide, data: mujoco.MjData, q: np.ndarray) -> dict:
     return out
 
 
+def repeat_stance(stance: Stance, n: int) -> Stance:
+    """``n`` copies of ``stance`` along a new leading axis (:func:`stack_stances` of
+    ``[stance] * n``, without stacking ``n`` arrays per field)."""
+    return Stance(*(np.repeat(np.asarray(f)[None], n, axis=0) for f in stance))
+
+
 def _guide_goals(guide: Guide | None, pairs: Sequence[tuple[np.ndarray, np.ndarray]]) -> Stance:
-    """Goal stances (one per pair of neighbours) at the moving limbs' world midpoints."""
+    """Goal stances (one per pair of neighbours) at the moving limbs' world midpoints: the
+    guide's holds with their world points and axes moved there (each configuration's frames
+    computed once: neighbouring pairs share one)."""
     if guide is None:
-        return stack_stances([free_stance()] * len(pairs))
-    data = mujoco.MjData(guide.model)
-    goals = []
-    for a, b in pairs:
-        fa, fb = _limb_frames(guide, data, a), _limb_frames(guide, data, b)
-        holds = {}
-        for limb, h in guide.holds.items():
+        return repeat_stance(free_stance(), len(pairs))
+    goals = repeat_stance(stance_of(guide.holds), len(pairs))
+    data = scratch_data(guide.model)
+    frames: dict[int, dict] = {}
+
+    def frames_of(q: np.ndarray) -> dict:
+        key = id(q)  # the pairs' configurations are alive throughout: ids stay theirs
+        if key not in frames:
+            frames[key] = _limb_frames(guide, data, q)
+        return frames[key]
+
+    for j, (a, b) in enumerate(pairs):
+        fa, fb = frames_of(a), frames_of(b)
+        for limb in guide.holds:
+            i = LIMBS.index(limb)
             axes = fa[limb][1] + fb[limb][1]
             axes = axes / np.maximum(np.linalg.norm(axes, axis=1, keepdims=True), 1e-9)
-            holds[limb] = h._replace(
-                point_world_m=0.5 * (fa[limb][0] + fb[limb][0]), axis_world=axes
-            )
-        goals.append(stance_of(holds))
-    return stack_stances(goals)
+            goals.point_world_m[j, i] = 0.5 * (fa[limb][0] + fb[limb][0])
+            goals.axis_world[j, i] = axes
+    return goals
 
 
 def _copy(resp: Response) -> Response:

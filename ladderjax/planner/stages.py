@@ -18,7 +18,7 @@ import numpy as np
 from ladderjax.feasibility.check import CheckContext, Reason
 from ladderjax.feasibility.holds import Hold, Limb, Stance, limb_side, stack_stances
 from ladderjax.planner.holdspec import HoldSpec, free_stance, offset, stance_of, to_hold, touching
-from ladderjax.planner.interp import Guide, interpolate
+from ladderjax.planner.interp import Guide, interpolate, repeat_stance
 from ladderjax.planner.plan import blocking_text
 from ladderjax.planner.protocol import (
     NOT_EVALUATED,
@@ -26,6 +26,7 @@ from ladderjax.planner.protocol import (
     RequestMode,
     Response,
 )
+from ladderjax.planner.scratch import scratch_data
 from ladderjax.planner.settings import PlannerSettings, Problem
 from ladderjax.planner.wrap import wraps_at
 from ladderjax.robot.root import ROOT_POS
@@ -115,10 +116,6 @@ def failure_of(
     return Failure(stage, reasons, constraint, element, segment)
 
 
-def _batch(stance: Stance, k: int) -> Stance:
-    return stack_stances([stance] * k)
-
-
 def request(
     problem: Problem,
     stance: Stance | list[Stance],
@@ -136,7 +133,7 @@ def request(
     k = q_init.shape[0]
 
     def b(s: Stance | list[Stance]) -> Stance:
-        return stack_stances(s) if isinstance(s, list) else _batch(s, k)
+        return stack_stances(s) if isinstance(s, list) else repeat_stance(s, k)
 
     return Request(
         lane=np.full(k, problem.lane, dtype=np.int32),
@@ -225,7 +222,7 @@ def _com_shifts(
     ~0.2 m behind the left foot (the left knee meets rung 1 further forward), and balancing on
     the left foot and the hands then needs the grip beyond the real hand's 91 N; a CoM 2-3 cm
     further left, over the foot, needs less (LP margin -0.005 -> +0.003..+0.009)."""
-    d = mujoco.MjData(problem.model)
+    d = scratch_data(problem.model)
     d.qpos[:] = q_seed
     mujoco.mj_kinematics(problem.model, d)
     mujoco.mj_comPos(problem.model, d)
@@ -503,7 +500,7 @@ def _unwrapped(problem: Problem, q: np.ndarray, ranked: list[int]) -> tuple[list
     """``ranked`` without the destination samples that have a leg around a rung
     (:mod:`ladderjax.planner.wrap`: no path reaches them), and the first wrap of each sample
     dropped (``"<leg> / ladder_rung<i>"``)."""
-    data = mujoco.MjData(problem.model)
+    data = scratch_data(problem.model)
     kept, wraps = [], []
     for j in ranked:
         around = wraps_at(problem.model, problem.ladder, q[j], data)
