@@ -286,6 +286,13 @@ def build_parser() -> argparse.ArgumentParser:
         "one chunk at a time, in lockstep)",
     )
     p.add_argument(
+        "--overlap",
+        action="store_true",
+        help="batched: the planners in two groups whose engine rounds alternate, the host "
+        "advancing one group while the device evaluates the other (the host's Python beside "
+        "the device's work; rows do not depend on it)",
+    )
+    p.add_argument(
         "--samples",
         type=int,
         default=SWEEP_SAMPLES,

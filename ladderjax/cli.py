@@ -406,6 +406,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         chunk=SWEEP_CHUNK[args.mode] if args.chunk is None else args.chunk,
         workers=parse_workers(args.workers),
         window=args.window,
+        overlap=args.overlap,
         batch=_batch(args, SWEEP_BATCH),
         platform=args.device,
         devices=parse_devices(args.devices),

@@ -83,3 +83,12 @@ def test_negative_first_seed_is_refused(capsys) -> None:
     assert cli.main(["sweep", "--first-seed", "-1"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "--first-seed = -1" in err
+
+
+def test_overlap_in_sequential_mode_is_refused(capsys, tmp_path: Path) -> None:
+    """``--overlap`` drives batched planners: with the default sequential mode, one line naming
+    the flag, before anything is planned."""
+    out = tmp_path / "out"
+    assert cli.main(["sweep", "--overlap", "--workers", "1", "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--overlap = True" in err and "--mode sequential" in err

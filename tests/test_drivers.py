@@ -5,6 +5,7 @@ planner's result must not depend on who shares its rounds."""
 
 from __future__ import annotations
 
+import threading
 from types import SimpleNamespace
 from typing import cast
 
@@ -12,7 +13,7 @@ import numpy as np
 import pytest
 
 from ladderjax.feasibility.holds import stack_stances
-from ladderjax.planner.drivers import Lockstep, run_batched, run_sequential
+from ladderjax.planner.drivers import Lockstep, Overlapped, run_batched, run_sequential
 from ladderjax.planner.engine import Engine
 from ladderjax.planner.holdspec import free_stance
 from ladderjax.planner.protocol import N_CONTACT_SLOTS, Request, Response
@@ -173,3 +174,69 @@ def test_sequential_driver_stops_a_request_once_decided() -> None:
     assert resp.evaluated.tolist() == [True, True, False]
     assert resp2.evaluated.tolist() == [True, True, True] and not resp2.feasible[2]
     assert engine.calls == [(1, 1)] * 5
+
+
+def test_overlapped_driver_gives_each_planner_its_lockstep_result() -> None:
+    """Planners joining between steps and one dropped: every finished planner's result equals
+    its result alone, each is reported once, and the evaluations cover every request once."""
+    engine = FakeEngine()
+    driver = Overlapped(real(engine))
+    specs = {"a": (10, 4), "b": (11, 3), "c": (12, 1), "d": (13, 5), "gone": (14, 6)}
+    driver.add("a", planner(*specs["a"]))
+    driver.add("b", planner(*specs["b"]))
+    driver.add("gone", planner(*specs["gone"]))
+    finished: dict = {}
+    for step in range(40):
+        if step == 2:
+            driver.add("c", planner(*specs["c"]))
+        if step == 3:
+            driver.add("d", planner(*specs["d"]))
+            driver.drop("gone")
+        for key, value in driver.step():
+            assert key not in finished
+            finished[key] = value
+        if not driver.live and step > 3:
+            break
+    driver.close()
+    assert sorted(finished) == ["a", "b", "c", "d"]
+    for key, value in finished.items():
+        assert same(value, alone(*specs[key]))
+    driver = Overlapped(real(FakeEngine()))
+    driver.add("x", planner(1, 1))
+    with pytest.raises(KeyError):
+        driver.add("x", planner(1, 1))  # a key runs once, in either group
+    driver.close()
+
+
+def test_overlapped_driver_advances_one_group_while_the_engine_evaluates_the_other() -> None:
+    """The engine's evaluation of group 1 (its first request) waits until group 0's planner has
+    taken its first answer: it can finish only if the two run at once (an Event, no timing).
+    The engine runs in the worker thread, the planners in this one."""
+    advanced = threading.Event()
+    waited: list[bool] = []
+    threads: dict[str, set[int]] = {"engine": set(), "planner": set()}
+
+    class Blocking(FakeEngine):
+        def evaluate_many(self, reqs: list[Request]) -> list[Response]:
+            threads["engine"].add(threading.get_ident())
+            if len(self.calls) == 1:  # the second evaluation: group 1's first request
+                waited.append(advanced.wait(timeout=30.0))
+            return super().evaluate_many(reqs)
+
+    def first(seed: int):
+        threads["planner"].add(threading.get_ident())
+        result = yield from planner(seed, 1)
+        advanced.set()
+        return result
+
+    driver = Overlapped(real(Blocking()))
+    driver.add(0, first(0))
+    driver.add(1, planner(1, 2))
+    done: dict = {}
+    while driver.live:
+        done.update(driver.step())
+    driver.close()
+    assert waited == [True]
+    assert same(done[0], alone(0, 1)) and same(done[1], alone(1, 2))
+    assert threads["planner"] == {threading.get_ident()}
+    assert threading.get_ident() not in threads["engine"]

@@ -247,17 +247,27 @@ def test_killed_sweep_resumes_to_the_uninterrupted_table(
         assert load_plan(out / str(path)).n_planned >= 0
 
 
+@pytest.mark.parametrize(("window", "overlap"), [(3, False), (2, True)])
 def test_continuous_batching_gives_the_lockstep_table(
-    small_sweep: Path, inputs: Path, reference_planner: GridPlanner, tmp_path: Path
+    small_sweep: Path,
+    inputs: Path,
+    reference_planner: GridPlanner,
+    tmp_path: Path,
+    window: int,
+    overlap: bool,
 ) -> None:
     """``--window 3`` with one problem per chunk (seed 0: 4 problems), planned for real:
     three problems share each round of engine evaluations and the fourth joins as one
-    finishes (issue 20's continuous batching); the table and every plan equal the lockstep
-    sweep's (4 problems per chunk, both seeds). On the reference's grid planner (one engine
-    for the session), through the command's library call."""
+    finishes (issue 20's continuous batching); and ``--window 2 --overlap``: the problems in
+    two groups whose rounds alternate, one advancing on the host while the engine evaluates
+    the other's (a worker thread). The table and every plan equal the lockstep sweep's (4
+    problems per chunk, both seeds). On the reference's grid planner (one engine for the
+    session), through the command's library call."""
     out = tmp_path / "continuous"
     spec = sweep_inputs.tiny_spec(inputs, seeds=(0,))
-    execution = Execution(chunk=1, window=3, batch=sweep_inputs.REFERENCE_BATCH)
+    execution = Execution(
+        chunk=1, window=window, overlap=overlap, batch=sweep_inputs.REFERENCE_BATCH
+    )
     launch_sweep(spec, out, execution, planner=reference_planner)
     got = read_results(out / "results.parquet")
     reference = read_results(small_sweep / "results.parquet")
@@ -271,7 +281,7 @@ def test_continuous_batching_gives_the_lockstep_table(
         np.testing.assert_allclose(plan.qpos, ref.qpos, rtol=0, atol=1e-9, err_msg=str(path))
         assert [p.state for p in plan.primitives] == [p.state for p in ref.primitives]
     record = json.loads((out / "resolved_config.json").read_text())["config"]
-    assert record["execution"]["window"] == 3
+    assert (record["execution"]["window"], record["execution"]["overlap"]) == (window, overlap)
     # Where the time went (timing.json, rewritten at each commit): the reference planner was
     # built before this sweep, so its models and seed sets are not counted; every program's
     # padded rows are whole batches, its real rows fewer.

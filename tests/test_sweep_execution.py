@@ -51,6 +51,8 @@ def tiny_spec(inputs: Path, physics: SweepPhysics | None = None) -> SweepSpec:
         ({"workers": "many"}, "--workers = 'many'"),
         ({"backend": "ray", "workers": 2}, "--workers = 2 is not allowed; expected 1 with --back"),
         ({"window": 2, "workers": 2}, "--workers = 2 is not allowed; expected 1 with --window"),
+        ({"overlap": True, "workers": 2}, "--workers = 2 is not allowed; expected 1 with --over"),
+        ({"overlap": True, "backend": "ray"}, "--overlap = True is not allowed; expected off wi"),
     ],
 )
 def test_bad_execution_is_one_line_naming_the_flag(fields: dict, words: str) -> None:
@@ -66,6 +68,7 @@ def test_execution_record(inputs: Path) -> None:
         "chunk": 4,
         "batch": 16,
         "window": 1,
+        "overlap": False,
         "workers": 1,
         "device": "cpu",
         "backend": "local",

@@ -31,7 +31,7 @@ from types import TracebackType
 from typing import TYPE_CHECKING
 
 from ladderjax.errors import LadderjaxError
-from ladderjax.planner.drivers import Lockstep
+from ladderjax.planner.drivers import Lockstep, Overlapped
 from ladderjax.planner.plan import Plan
 from ladderjax.sweep.chunk import ChunkOutcome, OutOfMemory, commit_planned, is_out_of_memory
 from ladderjax.sweep.driver import Chunk
@@ -53,6 +53,8 @@ class ContinuousExecutor:
         window: Chunks in flight (>= 1; 1 is lockstep per chunk, as the local executor).
         physics_threads: Threads of the MuJoCo C rollout pool (with ``spec.physics``).
         devices: Local devices the MJX rollouts shard over (the planner has its own).
+        overlap: Drive the planners on :class:`~ladderjax.planner.drivers.Overlapped` (the
+            host's work beside the engine's) instead of :class:`Lockstep`; the same rows.
     """
 
     remote = False
@@ -65,6 +67,7 @@ class ContinuousExecutor:
         window: int = 2,
         physics_threads: int = 1,
         devices: Sequence[Device] | None = None,
+        overlap: bool = False,
     ) -> None:
         if spec.mode != "batched":
             raise LadderjaxError(f"continuous batching drives batched planners, not {spec.mode}")
@@ -72,7 +75,8 @@ class ContinuousExecutor:
         self.max_in_flight: int | None = window
         self.physics_threads = physics_threads
         self.devices = None if devices is None else tuple(devices)
-        self._driver: Lockstep | None = None
+        self.overlap = overlap
+        self._driver: Lockstep | Overlapped | None = None
         self._chunks: dict[int, Chunk] = {}  # in flight, by submission number
         self._plans: dict[int, dict[int, Plan]] = {}
         self._next = 0
@@ -91,6 +95,8 @@ class ContinuousExecutor:
     ) -> None:
         for n in list(self._chunks):
             self._drop(n)
+        if isinstance(self._driver, Overlapped):
+            self._driver.close()
 
     def start_note(self, n_chunks: int) -> str:
         return "the first round builds the models and compiles the planner"
@@ -100,7 +106,8 @@ class ContinuousExecutor:
             self._t0 = time.perf_counter()
             self._spent_before = self.planner.time_spent()
         if self._driver is None:
-            self._driver = Lockstep(self.planner.engine)
+            engine = self.planner.engine
+            self._driver = Overlapped(engine) if self.overlap else Lockstep(engine)
         n, self._next = self._next, self._next + 1
         self._chunks[n], self._plans[n] = tuple(chunk), {}
         for i, planner in enumerate(self.planner.planners(chunk)):
@@ -150,7 +157,7 @@ class ContinuousExecutor:
 
 
 def timing_record(
-    before: TimeSpent, now: TimeSpent, driver: Lockstep, elapsed_s: float, chunks: int
+    before: TimeSpent, now: TimeSpent, driver: Lockstep | Overlapped, elapsed_s: float, chunks: int
 ) -> dict:
     """Where a continuous sweep's wall time went so far: ``elapsed_s`` since its first chunk
     was submitted, of it what its planner spent between ``before`` (its first submission) and

@@ -49,6 +49,10 @@ class Execution:
         window: Chunks planned at once in one stream of engine rounds (local backend, batched
             mode; :mod:`ladderjax.sweep.continuous`): a finished problem's place in the
             rounds goes to the next chunk's problems. 1: one chunk at a time, in lockstep.
+        overlap: The continuous executor's planners in two groups whose rounds alternate, the
+            host advancing one group while the engine evaluates the other
+            (:class:`~ladderjax.planner.drivers.Overlapped`; local backend, batched mode, one
+            worker). Rows do not depend on it.
         platform: JAX's platform, ``"cpu"`` or ``"gpu"`` (``None``: JAX's default).
         devices: Local devices each batched call shards over: ``"all"`` or how many (the
             first ones; with Ray, on each worker).
@@ -70,6 +74,7 @@ class Execution:
     batch: int = 64
     workers: Workers = 1
     window: int = 1
+    overlap: bool = False
     platform: Platform | None = None
     devices: DeviceChoice = ALL
     physics_threads: int | None = None
@@ -94,6 +99,12 @@ class Execution:
                 raise field_error(ConfigError, "--workers", self.workers, "1 with --window > 1")
         if self.window > 1 and self.backend != "local":
             raise field_error(ConfigError, "--window", self.window, "1 with --backend ray")
+        if not isinstance(self.overlap, bool):
+            raise field_error(ConfigError, "--overlap", self.overlap, "True or False")
+        if self.overlap and self.backend != "local":
+            raise field_error(ConfigError, "--overlap", self.overlap, "off with --backend ray")
+        if self.overlap and self.workers != AUTO and self.workers > 1:
+            raise field_error(ConfigError, "--workers", self.workers, "1 with --overlap")
         if self.devices != ALL:
             _check_int("--devices", self.devices, 1)
         if self.physics_threads is not None:
@@ -156,6 +167,7 @@ def execution_record(execution: Execution, spec: SweepSpec) -> dict[str, Any]:
         "chunk": execution.chunk,
         "batch": execution.batch,
         "window": execution.window,
+        "overlap": execution.overlap,
         "workers": execution.workers,
         "device": execution.platform,
         "backend": execution.backend,

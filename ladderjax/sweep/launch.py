@@ -161,15 +161,18 @@ def launch_sweep(
         devices = select_devices(execution.devices)
         execution = dataclasses.replace(execution, devices=len(devices))
         plan_chunk = GridPlanner(spec, execution.batch, devices) if planner is None else planner
-        if execution.window > 1:
+        if execution.window > 1 or execution.overlap:
+            flag, value = (
+                ("--window", execution.window) if execution.window > 1 else ("--overlap", True)
+            )
             if spec.mode != "batched":
-                raise field_error(
-                    ConfigError, "--window", execution.window, "1 with --mode sequential"
-                )
+                allowed = "1" if flag == "--window" else "off"
+                raise field_error(ConfigError, flag, value, f"{allowed} with --mode sequential")
             if not isinstance(plan_chunk, GridPlanner):
-                raise LadderjaxError("--window > 1 drives a GridPlanner's engine, not a stub")
-            window = execution.window
-            executor = ContinuousExecutor(spec, out, plan_chunk, window, threads, devices)
+                raise LadderjaxError(f"{flag} drives a GridPlanner's engine, not a stub")
+            executor = ContinuousExecutor(
+                spec, out, plan_chunk, execution.window, threads, devices, execution.overlap
+            )
         else:
             executor = LocalExecutor(spec, out, plan_chunk, threads, devices)
         where = f"{len(devices)} {devices[0].platform} device(s)"
