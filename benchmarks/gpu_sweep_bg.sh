@@ -9,7 +9,8 @@
 #   LADDERS=sweeps/paper_subset9.yaml LIMIT=560 bash benchmarks/gpu_sweep_bg.sh
 #
 # BATCH (default 2400) is --batch, SEEDS (default 1) --seeds, FIRST_SEED (default 0) --first-seed,
-# CHUNK and WINDOW the same flags.
+# CHUNK and WINDOW the same flags; OVERLAP=1 adds --overlap (the planners' Python beside the
+# device's work: drivers.Overlapped).
 #
 # TABLE_STEPS="engine engine_old" runs those steps of benchmarks/gpu_tables.sh in the same
 # background job before the sweep (the GPU to themselves; their files come back as tables.tgz);
@@ -108,7 +109,7 @@ elif [ ! -f "$STATE/done" ]; then
     sweep_cmd="python3 -c 'import sys; from ladderjax.cli import main; sys.exit(main(sys.argv[1:]))' \
         sweep --ladders $LADDERS --variants $VARIANTS $VARIANT_FLAGS --out $RUN --device gpu \
         --mode batched --chunk ${CHUNK:-1} --window ${WINDOW:-36} --samples 50 \
-        --max-attempts ${ATTEMPTS:-16} --batch ${BATCH:-2400} --seeds ${SEEDS:-1} --first-seed ${FIRST_SEED:-0} --resume; echo \"sweep rc=\$?\""
+        --max-attempts ${ATTEMPTS:-16} --batch ${BATCH:-2400} --seeds ${SEEDS:-1} --first-seed ${FIRST_SEED:-0} $([ "${OVERLAP:-0}" = 1 ] && echo --overlap) --resume; echo \"sweep rc=\$?\""
     done_cmd="touch $STATE/done"
     [ "${SWEEP:-1}" = 0 ] && sweep_cmd="echo no sweep" && done_cmd=true
     tables_cmd="true"
