@@ -164,7 +164,8 @@ def timing_record(
     ``now``: the models and seed sets and the warm-up compile (0 where the planner had them
     before the sweep), each engine program's calls (``fill``: real rows over padded rows);
     ``host_s`` is the rest (the planners' Python between rounds, merging and splitting
-    requests, committing rows)."""
+    requests, committing rows); with ``--overlap`` the planners' Python runs while the engine
+    works, so ``host_s`` is then the part of it the engine's work did not hide."""
     used = {k: u.since(before.programs.get(k)) for k, u in sorted(now.programs.items())}
     programs = {
         name: dataclasses.asdict(u) | {"fill": u.rows / max(u.padded_rows, 1)}
