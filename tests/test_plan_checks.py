@@ -19,6 +19,8 @@ seed set, one compiled engine); no wall-clock cutoff binds: both are determinist
 
 from __future__ import annotations
 
+import dataclasses
+
 import jax.numpy as jnp
 import mujoco
 import numpy as np
@@ -167,8 +169,11 @@ def test_an_engine_sharing_programs_checks_its_own_model(setup, planned, recheck
 
     _, plans = planned
     plan = plans["batched"]
+    # rungs=1: the seed set tests/test_planner.py's unmountable ladder stores (the engine's
+    # programs do not depend on the rungs).
+    settings = dataclasses.replace(SETTINGS, rungs=1)
     other = build_setup(
-        [LadderSpec(90.0, 0.5)], [HardwareVariant()], SETTINGS, 16, share=setup.engine
+        [LadderSpec(90.0, 0.5)], [HardwareVariant()], settings, 16, share=setup.engine
     )
     assert other.engine.compiled is setup.engine.compiled
     own = Engine(
