@@ -218,14 +218,14 @@ def test_guided_goals_are_the_moving_limbs_world_midpoints_by_mujoco() -> None:
     configuration), every other field the holds' own, and the free limbs free."""
     import mujoco
 
-    from ladderjax.feasibility.holds import LIMBS, foot_on_ground
+    from ladderjax.feasibility.holds import LIMBS, Hold, Limb, foot_on_ground
     from ladderjax.ladder.spec import LadderSpec
     from ladderjax.models.scene import scene_spec
     from ladderjax.planner.holdspec import stance_of
     from ladderjax.planner.interp import Guide
 
     model = scene_spec(LadderSpec()).spec.compile()
-    holds = {
+    holds: dict[Limb, Hold] = {
         "left_foot": foot_on_ground(model, "L", 0.1, 0.1),
         "right_hand": foot_on_ground(model, "R", 0.0, -0.1)._replace(body_id=np.array(20)),
     }
@@ -242,7 +242,7 @@ def test_guided_goals_are_the_moving_limbs_world_midpoints_by_mujoco() -> None:
     first = engine.requests[0]
     template = stance_of(holds)
 
-    def world(q: np.ndarray, limb: str) -> tuple[np.ndarray, np.ndarray]:
+    def world(q: np.ndarray, limb: Limb) -> tuple[np.ndarray, np.ndarray]:
         d = mujoco.MjData(model)
         d.qpos[:] = q
         mujoco.mj_kinematics(model, d)
