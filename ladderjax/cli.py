@@ -42,6 +42,10 @@ if TYPE_CHECKING:
     from ladderjax.sweep import SweepResult, SweepStart
 
 
+# The table ``report`` writes from an unfinished sweep's committed chunks.
+PARTIAL_TABLE = "results_partial.csv"
+
+
 def _progress(done: int, total: int) -> None:
     if sys.stderr.isatty():
         print(
@@ -296,10 +300,35 @@ def _results_file(results: Path) -> Path:
         print(f"{found[0]} is older than {found[1]}: not used", file=sys.stderr)
         found = found[1:]
     if not found:
-        raise field_error(
-            ConfigError, "RESULTS_DIR", str(results), "a folder with results.parquet or .csv"
-        )
+        partial = _partial_table(results)
+        if partial is None:
+            raise field_error(
+                ConfigError,
+                "RESULTS_DIR",
+                str(results),
+                "a folder with results.parquet or .csv, or a sweep's committed chunks",
+            )
+        return partial
     return found[0]
+
+
+def _partial_table(folder: Path) -> Path | None:
+    """The committed rows of an unfinished sweep in ``folder`` (its chunks: a sweep writes its
+    table only at the end), written as ``results_partial.csv`` there (anew each time: more
+    chunks may have come); ``None`` where it has none."""
+    from ladderjax.report import write_results
+    from ladderjax.sweep.store import committed_rows
+
+    rows = committed_rows(folder)
+    if rows is None:
+        return None
+    path = write_results(rows.reset_index(drop=True), folder / PARTIAL_TABLE)
+    print(
+        f"{folder} holds no table yet (an unfinished sweep): its {len(rows)} committed rows "
+        f"written to {path}",
+        file=sys.stderr,
+    )
+    return path
 
 
 def _cmd_report(args: argparse.Namespace) -> int:

@@ -250,6 +250,34 @@ def test_merged_results_are_one_table_with_plans_found_from_the_first_folder(
         merge_results([])
 
 
+def test_report_of_an_unfinished_sweep_reads_its_committed_chunks(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """A sweep folder with committed chunks but no table yet (a sweep cut off): ``report``
+    writes their rows as ``results_partial.csv`` (said in one line) and reports them; with more
+    chunks the next report sees them too; a folder with neither is one error line."""
+    from ladderjax.sweep.store import write_chunk
+
+    rows = _table().to_dict("records")
+    folder = tmp_path / "cut"
+    write_chunk(folder, rows[:5], key=0)
+    assert cli.main(["report", str(folder)]) == 0
+    assert "no table yet" in capsys.readouterr().err
+    partial = read_results(folder / cli.PARTIAL_TABLE)
+    first_five = validate_results(_table().iloc[:5].reset_index(drop=True))
+    pd.testing.assert_frame_equal(partial, first_five)
+    assert (folder / "report" / "summary.md").is_file()
+    write_chunk(folder, rows[5:], key=5)
+    assert cli.main(["report", str(folder)]) == 0
+    again = read_results(folder / cli.PARTIAL_TABLE)
+    pd.testing.assert_frame_equal(again, validate_results(_table()))
+    capsys.readouterr()
+    (tmp_path / "empty").mkdir()
+    assert cli.main(["report", str(tmp_path / "empty")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "committed chunks" in err
+
+
 def test_read_results_rejects_bad_paths(tmp_path: Path) -> None:
     with pytest.raises(ConfigError, match=r"results path .*\.parquet or \.csv"):
         read_results(tmp_path / "results.json")
