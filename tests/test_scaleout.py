@@ -10,8 +10,9 @@ the reference's saved plans (``sweep_inputs.StoredPlans``: their mechanics are u
 - with ``XLA_FLAGS=--xla_force_host_platform_device_count=4`` (a subprocess), ``--devices all``
   shards the planner's engine over several host devices (3 on a 2-core machine: one intra-op
   thread must stay free, ``ladderjax.sweep.devices``), each device taking the batch (its
-  program the one-device program's shape), and the table equals the reference row for row
-  (timing aside), every plan configuration for configuration, bit for bit; MJX rollouts
+  program the one-device program's shape), and the table of the stock variant's 2 problems
+  equals the reference's stock rows (timing aside), every plan configuration for configuration,
+  bit for bit; MJX rollouts
   sharded over them (5 lanes on 3 devices) give the unsharded trajectories to 1e-9 relative
   and the same outcomes;
 - a local Ray cluster (``ray.init(num_cpus=1)``: one worker process, which builds the grid's
@@ -129,16 +130,20 @@ def _forced_env() -> dict[str, str]:
 def test_sharded_sweep_equals_the_unsharded_one(
     reference: Path, inputs: Path, tmp_path: Path
 ) -> None:
+    """The stock variant's 2 problems (half the grid: the planning, on forced devices sharing 2
+    cores, is most of this test), in one chunk: planned in lockstep, sharing the engine's
+    calls, sharded; its rows and plans are the reference's stock rows and plans (a problem's
+    plan depends neither on its lane nor on the other problems of its grid)."""
     out = tmp_path / "sharded"
-    # One chunk of the 4 problems (planned in lockstep, sharing the engine's calls).
-    cmd = [sys.executable, "-m", "ladderjax.cli", *sweep_args(inputs, out, "--chunk", "4")]
+    args = sweep_args(inputs, out, "--chunk", "2", "--variant", "stock")
+    cmd = [sys.executable, "-m", "ladderjax.cli", *args]
     done = subprocess.run(cmd, env=_forced_env(), capture_output=True, text=True, timeout=900)
     assert done.returncode == 0, done.stderr[-3000:]
     n_devices = execution_of(out)["devices"]
     assert n_devices == min(FORCED_DEVICES, cpu_device_limit(FORCED_DEVICES)) >= 2
-    pd.testing.assert_frame_equal(
-        untimed(read_results(out / "results.parquet")), untimed(reference_table(reference))
-    )
+    stock = reference_table(reference).query("variant == 'stock'").reset_index(drop=True)
+    assert len(stock) == N_ROWS // 2
+    pd.testing.assert_frame_equal(untimed(read_results(out / "results.parquet")), untimed(stock))
     assert_same_plans(out, reference)
 
 
