@@ -201,6 +201,9 @@ def test_overlapped_driver_gives_each_planner_its_lockstep_result() -> None:
     assert sorted(finished) == ["a", "b", "c", "d"]
     for key, value in finished.items():
         assert same(value, alone(*specs[key]))
+    # Every request of a, b, c and d evaluated once, and "gone"'s two before it was dropped
+    # (its group's evaluations at steps 0 and 2; the answer of step 2 dropped with it).
+    assert driver.requests == sum(r for s, r in specs.values() if s != 14) + 2
     driver = Overlapped(real(FakeEngine()))
     driver.add("x", planner(1, 1))
     with pytest.raises(KeyError):

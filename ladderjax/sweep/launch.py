@@ -162,11 +162,12 @@ def launch_sweep(
         execution = dataclasses.replace(execution, devices=len(devices))
         plan_chunk = GridPlanner(spec, execution.batch, devices) if planner is None else planner
         if execution.window > 1 or execution.overlap:
-            flag, value = (
-                ("--window", execution.window) if execution.window > 1 else ("--overlap", True)
+            flag, value, allowed = (
+                ("--window", execution.window, "1")
+                if execution.window > 1
+                else ("--overlap", True, "off")
             )
             if spec.mode != "batched":
-                allowed = "1" if flag == "--window" else "off"
                 raise field_error(ConfigError, flag, value, f"{allowed} with --mode sequential")
             if not isinstance(plan_chunk, GridPlanner):
                 raise LadderjaxError(f"{flag} drives a GridPlanner's engine, not a stub")
