@@ -258,7 +258,7 @@ def test_one_solver_step_equals_the_ik_and_the_retraction_apart(scene, candidate
     stance = free_stance()
     cand = clr.Candidates(jnp.asarray(candidates.env), jnp.asarray(candidates.self))
     q = jnp.asarray(scene.q)
-    com = robot_com(scene.mj, scene.data(q))
+    com = jax.jit(lambda q: robot_com(scene.mj, scene.data(q)))(q)  # one program, not op by op
 
     def step(w, terms=None):
         return ik_step(scene.ictx, scene.mj, stance, stance, q, q, com, w, cand, terms)
