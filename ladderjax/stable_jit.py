@@ -10,8 +10,13 @@ process, or the same one after other work, misses entries compiled minutes earli
 the suite's compile, benchmarks/RESULTS.md, session 25).
 
 :func:`stable_jit` traces every new signature from empty tracing caches
-(:func:`fresh_trace_caches`), so the module, and the key, no longer depend on history. It does
-not drop compiled functions: everything already compiled keeps dispatching without a new trace.
+(:func:`fresh_trace_caches`), so the module, and the key, no longer depend on history. Emptying
+them must not cost the other functions a new trace: ``jax.jit`` dispatches a function's seen
+signatures through its C++ fast path only where the executable allows it (not, for instance,
+where an output is a constant), and otherwise through the Python caches just emptied, so it
+would trace and lower again (28 s of the sensitivity tests, session 29). So each stable_jit
+keeps the executable it compiled per signature (``jit(...).lower(...).compile()``, through the
+persistent cache as ``jax.jit`` would) and calls that: a seen signature is never traced again.
 """
 
 from __future__ import annotations
@@ -58,18 +63,24 @@ def stable_jit(
         n_unsigned: The first ``n_unsigned`` arguments of each call (after ``leading``) stay out
             of the signature too: arguments whose tree and shapes the caller keeps the same on
             every call (a model passed per call, one of several of the same structure). Were
-            they to change, ``jax.jit`` would still retrace (results stay right); only the
-            tracing caches would not be emptied first.
+            they to change, the kept executable would refuse them and ``jax.jit`` trace them
+            anew (results stay right); only the tracing caches would not be emptied first.
         **jit_kwargs: ``jax.jit``'s options (shardings), over all of ``fun``'s arguments.
     """
     jitted = jax.jit(fun, **jit_kwargs)
-    seen: set[Hashable] = set()
+    compiled: dict[Hashable, Any] = {}
 
     def call(*args: Any) -> Any:
         key = signature(args[n_unsigned:])
-        if key not in seen:
+        program = compiled.get(key)
+        if program is None:
             fresh_trace_caches()
-            seen.add(key)
-        return jitted(*leading, *args)
+            program = compiled[key] = jitted.lower(*leading, *args).compile()
+        try:
+            return program(*leading, *args)
+        except TypeError:
+            # An unsigned argument's tree or shapes changed (the caller's promise broken):
+            # jax.jit traces it anew, as it would without this cache.
+            return jitted(*leading, *args)
 
     return call

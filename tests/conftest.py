@@ -44,7 +44,9 @@ if TYPE_CHECKING:
     from ladderjax.sweep import GridPlanner
 
 jax.config.update("jax_compilation_cache_dir", str(Path.home() / ".cache" / "ladderjax" / "jax"))
-jax.config.update("jax_persistent_cache_min_compile_time_secs", 1.0)
+# Every program is kept, the small ones too: the suite's ~1000 sub-second compiles (eager ops,
+# small oracles) cost ~33 s a run unstored and ~10 s as cache hits (session 29).
+jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
 # The feasibility check (equilibrium LP, kinematics oracles) runs in float64; enable it for the
 # whole session so every test sees the same precision whatever the order.
 jax.config.update("jax_enable_x64", True)

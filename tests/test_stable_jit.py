@@ -5,6 +5,7 @@ not here: it takes the engine's programs to show."""
 
 from __future__ import annotations
 
+import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
@@ -52,6 +53,26 @@ def test_emptied_trace_caches_keep_compiled_functions():
     again = float(g(np.arange(4.0) + 4.0))
     assert len(traces) == 1  # jax.clear_caches() would have forced a second trace
     assert (first, again) == (1.0, 3.0)  # 0 + 1, and 4 % 3 + 5 % 3
+
+
+def test_a_seen_signature_is_never_traced_again_even_after_jax_drops_its_caches():
+    """Each stable_jit keeps its executables: where ``jax.jit`` cannot dispatch a seen signature
+    through its C++ fast path (an executable with a constant output, say), emptying the tracing
+    caches would cost it a new trace and lowering; ``jax.clear_caches()`` (everything, the fast
+    path's entries too) stands in for that case here."""
+    traces: list[int] = []
+
+    def f(x):
+        traces.append(1)
+        return jnp.sin(x).sum(), x * 2
+
+    g = sj.stable_jit(f)
+    first = g(np.arange(3.0))
+    jax.clear_caches()
+    again = g(np.arange(3.0) + 1.0)
+    assert len(traces) == 1
+    np.testing.assert_allclose(np.asarray(again[1]), 2 * (np.arange(3.0) + 1.0))
+    np.testing.assert_allclose(float(first[0]), float(np.sin(np.arange(3.0)).sum()))
 
 
 def test_signature_tells_shapes_dtypes_and_trees_apart():
