@@ -31,9 +31,11 @@
 # `ladderjax validate-grid` on the host), timing.json (where the sweep's time went:
 # ladderjax.sweep.continuous.timing_record), timeline.txt (elapsed seconds at each committed
 # chunk), and with SAVE_SEEDS=1 seeds.tgz (the seed cache, to commit under benchmarks/seeds/).
-# With RUN_DELTA=1 a call's run.tgz.part-* hold only the run's files new since the previous
-# call's (16 MB parts; results.csv and resolved_config.json then travel inside them), so a sweep
-# whose plans outgrow the 64 MiB a call brings back still comes back whole, call by call.
+# With RUN_DELTA=1 a call's run.tgz.part-* hold only the run's files that earlier calls did not
+# ship, at most DELTA_MB (default 56) of them, smallest first (16 MB parts; results.csv and
+# resolved_config.json then travel inside them), so a sweep whose plans outgrow the 64 MiB a call
+# brings back still comes back whole, call by call (the last call may need a SWEEP=0 call after
+# it: "left for the next call" in machine.txt).
 set -u
 export PYTHONUNBUFFERED=1 XLA_PYTHON_CLIENT_PREALLOCATE=false
 OUT=${OUT:-/tmp/out}
@@ -148,17 +150,21 @@ if [ "${SAVE_JAX_CACHE:-0}" = 1 ] && [ -d "$JAX_CACHE" ]; then
     tar czf - -C "$JAX_CACHE" . | split -b 15M - "$OUT/jaxcache.tgz.part-"
     echo "jax cache: $(du -sh "$JAX_CACHE" | cut -f1) in $(ls "$OUT"/jaxcache.tgz.part-* | wc -l) parts" >>"$OUT/machine.txt"
 elif [ -d "$RUN" ] && [ "${RUN_DELTA:-0}" = 1 ]; then
-    # Only what changed since the previous call's tar (by ctime: a chunk is committed by a link,
-    # which keeps its mtime); the marker is touched before the listing, so a file written during
-    # the tar comes again next time. Unpack the calls' parts in call order.
+    # Only what the previous calls did not ship (path, size and mtime: a rewritten table ships
+    # again), smallest first (the chunks and the table before the plans' arrays), at most
+    # DELTA_MB (default 56) a call: a call brings back 64 MiB, so the rest waits for the next
+    # call instead of being cut off (session 29 lost a part that way and had to re-tar it).
+    # Unpack the calls' parts in call order.
     rm -f "$OUT/results.csv" "$OUT/resolved_config.json"  # in the tar when they changed
-    touch "$STATE/tarred.new"
-    newer=()
-    [ -f "$STATE/tarred" ] && newer=(-cnewer "$STATE/tarred")
-    (cd "$(dirname "$RUN")" && find "$(basename "$RUN")" -type f "${newer[@]}") >"$STATE/tar_list"
+    touch "$STATE/shipped"
+    (cd "$(dirname "$RUN")" && find "$(basename "$RUN")" -type f -printf '%s %T@ %p\n') |
+        sort -n | grep -vxF -f "$STATE/shipped" >"$STATE/unshipped" || true
+    awk -v cap=$((${DELTA_MB:-56} * 1000000)) '{ total += $1; if (NR > 1 && total > cap) exit; print }' \
+        "$STATE/unshipped" >"$STATE/ship_now"
+    cut -d' ' -f3- "$STATE/ship_now" >"$STATE/tar_list"
     tar czf - -C "$(dirname "$RUN")" -T "$STATE/tar_list" | split -b 16000000 - "$OUT/run.tgz.part-"
-    mv "$STATE/tarred.new" "$STATE/tarred"
-    echo "run delta: $(wc -l <"$STATE/tar_list") files" >>"$OUT/machine.txt"
+    cat "$STATE/ship_now" >>"$STATE/shipped"
+    echo "run delta: $(wc -l <"$STATE/ship_now") files, $(($(wc -l <"$STATE/unshipped") - $(wc -l <"$STATE/ship_now"))) left for the next call" >>"$OUT/machine.txt"
 elif [ -d "$RUN" ]; then
     tar czf - -C "$(dirname "$RUN")" "$(basename "$RUN")" | split -b 15M - "$OUT/run.tgz.part-"
 fi
