@@ -12,11 +12,12 @@ the suite's compile, benchmarks/RESULTS.md, session 25).
 :func:`stable_jit` traces every new signature from empty tracing caches
 (:func:`fresh_trace_caches`), so the module, and the key, no longer depend on history. Emptying
 them must not cost the other functions a new trace: ``jax.jit`` dispatches a function's seen
-signatures through its C++ fast path only where the executable allows it (not, for instance,
-where an output is a constant), and otherwise through the Python caches just emptied, so it
-would trace and lower again (28 s of the sensitivity tests, session 29). So each stable_jit
-keeps the executable it compiled per signature (``jit(...).lower(...).compile()``, through the
-persistent cache as ``jax.jit`` would) and calls that: a seen signature is never traced again.
+signatures through its C++ fast path only where the executable allows it (not the sensitivity
+engine's tangent program, whose output holds a constant), and otherwise through the Python
+caches just emptied, so it would trace and lower again (28 s of the sensitivity tests, session
+29). So each stable_jit keeps the executable it compiled per signature
+(``jit(...).lower(...).compile()``, through the persistent cache as ``jax.jit`` would) and calls
+that: a seen signature is never traced again.
 """
 
 from __future__ import annotations

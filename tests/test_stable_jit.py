@@ -57,7 +57,7 @@ def test_emptied_trace_caches_keep_compiled_functions():
 
 def test_a_seen_signature_is_never_traced_again_even_after_jax_drops_its_caches():
     """Each stable_jit keeps its executables: where ``jax.jit`` cannot dispatch a seen signature
-    through its C++ fast path (an executable with a constant output, say), emptying the tracing
+    through its C++ fast path (the sensitivity engine's tangent program), emptying the tracing
     caches would cost it a new trace and lowering; ``jax.clear_caches()`` (everything, the fast
     path's entries too) stands in for that case here."""
     traces: list[int] = []
